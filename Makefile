@@ -1,0 +1,34 @@
+# The two commands of the README: `make serve` and `make test`.
+# Both create .venv with the pinned dependencies of requirements.lock first.
+# PYTHON=/path/to/python3.13 overrides the interpreter search.
+PYTHON ?= $(shell command -v python3.13 2>/dev/null || ls -d $$HOME/.pyenv/versions/3.13*/bin/python3.13 /root/.pyenv/versions/3.13*/bin/python3.13 2>/dev/null | tail -n 1)
+VENV := .venv
+BIN := $(VENV)/bin
+STAMP := $(VENV)/.installed
+
+.PHONY: setup test serve bench reproduction clean
+
+$(STAMP): requirements.lock pyproject.toml
+	@test -n "$(PYTHON)" || { echo "error: no Python 3.13 interpreter found; run 'make PYTHON=/path/to/python3.13 ...'" >&2; exit 1; }
+	@$(PYTHON) -c 'import sys; sys.exit(0 if sys.version_info[:2] == (3, 13) else "error: $(PYTHON) is Python %d.%d, humanvib needs 3.13" % sys.version_info[:2])'
+	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
+	$(BIN)/python -m pip install --quiet --disable-pip-version-check -r requirements.lock
+	$(BIN)/python -m pip install --quiet --disable-pip-version-check --no-deps --no-build-isolation -e .
+	touch $(STAMP)
+
+setup: $(STAMP)
+
+test: setup
+	$(BIN)/python -m pytest -q $(PYTEST_ARGS)
+
+serve: setup
+	$(BIN)/humanvib serve
+
+bench: setup
+	$(BIN)/python -m bench.run
+
+reproduction: setup
+	$(BIN)/python -m docs.reproduction > docs/reproduction.md
+
+clean:
+	rm -rf $(VENV) bench/*.json

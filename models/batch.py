@@ -1,0 +1,73 @@
+"""A batch of parameter sets as arrays: what the kernel consumes.
+
+A single :class:`~models.params.ParameterSet` is a batch of one; a GA
+population is a batch of its size. Segment axes follow SEGMENT_NAMES.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Sequence
+
+import numpy as np
+
+from .errors import ModelInputError
+from .params import N_LUMPED_MODES, ParameterSet, RayleighDamping, SegmentDamping
+
+
+@dataclass(frozen=True)
+class ParameterBatch:
+    """Parameters of ``size`` systems of one model.
+
+    elastic_modulus_pa (size, 15) · viscosity_pa_s (size, 15) for FE models ·
+    rods (size, 2, 5) = k_a, k_b, c_a, c_b, i_cg (NaN: m L²) for RUL, LUL ·
+    damping_ratios (size, 15) for segment damping · rayleigh (size, 2) = α, β
+    and mode_factors (size, 13) for modal damping.
+    """
+
+    model: str
+    elastic_modulus_pa: np.ndarray
+    viscosity_pa_s: np.ndarray | None = None
+    rods: np.ndarray | None = None
+    damping_ratios: np.ndarray | None = None
+    rayleigh: np.ndarray | None = None
+    mode_factors: np.ndarray | None = None
+
+    @property
+    def size(self) -> int:
+        return self.elastic_modulus_pa.shape[0]
+
+    @classmethod
+    def of(cls, sets: ParameterSet | Sequence[ParameterSet]) -> "ParameterBatch":
+        sets = [sets] if isinstance(sets, ParameterSet) else list(sets)
+        if not sets:
+            raise ModelInputError("a parameter batch needs at least one parameter set")
+        model = sets[0].model
+        if any(p.model != model for p in sets):
+            raise ModelInputError("all parameter sets of a batch must be for one model")
+        E = np.stack([p.modulus_array() for p in sets])
+        kw: dict = {}
+        if model != "lumped-standing":
+            kw["viscosity_pa_s"] = np.stack([p.viscosity_array() for p in sets])
+        if model == "fe-seated":
+            kw["rods"] = np.stack([p.rod_array() for p in sets])
+        if model == "lumped-standing":
+            kinds = {p.damping.kind for p in sets}
+            if len(kinds) != 1:
+                raise ModelInputError("a batch must use one damping kind")
+            if isinstance(sets[0].damping, SegmentDamping):
+                kw["damping_ratios"] = np.stack([p.damping.array() for p in sets])
+            else:
+                kw["rayleigh"] = np.array([[p.damping.alpha, p.damping.beta] for p in sets])
+                kw["mode_factors"] = np.stack([p.damping.factors() for p in sets])
+        return cls(model, E, **kw)
+
+    def __post_init__(self) -> None:
+        if self.rayleigh is not None and self.mode_factors is None:
+            object.__setattr__(self, "mode_factors", np.ones((self.size, N_LUMPED_MODES)))
+
+
+def is_modal(batch: ParameterBatch) -> bool:
+    return batch.rayleigh is not None
+
+
+__all__ = ["ParameterBatch", "RayleighDamping", "is_modal"]

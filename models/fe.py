@@ -1,0 +1,67 @@
+"""Finite-element standing and seated models (thesis ch. 4 and 5).
+
+Fifteen two-node Kelvin-Voigt truncated-ellipsoid elements on the 16 nodes of
+Table 4.1 (Table 5.1 for the seated model, where the upper legs RUL and LUL are
+rigid rods with torsional springs and dampers at both ends, Table 5.3).
+
+Standing: nodes 15 and 16 follow the platform (Eq. 4.30).
+Seated: nodes 10, 15 and 16 follow the seat and footrest (Eq. 5.36).
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .batch import ParameterBatch
+from .element import element_constants
+from .segments import SEGMENT_NAMES, Body
+from .system import Topology, TreeSystem
+
+#: Table 4.1: (node A, node B), 1-based, for each segment in SEGMENT_NAMES order.
+CONNECTIVITY = (
+    (1, 2), (2, 3), (3, 4), (3, 5), (3, 6), (5, 7), (6, 8), (4, 9), (9, 10),
+    (10, 11), (10, 12), (11, 13), (12, 14), (13, 15), (14, 16),
+)
+NODE_NAMES = tuple(str(i) for i in range(1, 17))
+ROD_EDGES = (SEGMENT_NAMES.index("RUL"), SEGMENT_NAMES.index("LUL"))
+
+STANDING = Topology(16, tuple((a - 1, b - 1) for a, b in CONNECTIVITY), (14, 15), NODE_NAMES)
+SEATED = Topology(16, tuple((a - 1, b - 1) for a, b in CONNECTIVITY), (9, 14, 15), NODE_NAMES)
+
+
+def _geometry(body: Body) -> tuple[np.ndarray, np.ndarray]:
+    """Per element: π a b / (divisor d) (stiffness factor) and π ρ a b d (mass factor)."""
+    ec = element_constants()
+    rho = body.density_kg_per_m3
+    kf = np.array([math.pi * s.a_m * s.b_m / (ec.stiffness_divisor * s.d_m) for s in body.segments])
+    mf = np.array([math.pi * rho * s.a_m * s.b_m * s.d_m for s in body.segments])
+    return kf, mf
+
+
+def build(body: Body, batch: ParameterBatch, seated: bool = False) -> TreeSystem:
+    ec = element_constants()
+    kf, mf = _geometry(body)
+    n = batch.size
+    k = batch.elastic_modulus_pa * kf
+    c = batch.viscosity_pa_s * kf
+    maa = np.broadcast_to(mf * ec.mass_diag, (n, 15)).copy()
+    mab = np.broadcast_to(mf * ec.mass_off, (n, 15)).copy()
+    if seated:
+        fe_mass = body.fe_mass_kg
+        for r, e in enumerate(ROD_EDGES):
+            L = body.segments[e].d_m                  # rod length = d of the upper leg (Table 5.3)
+            m = fe_mass[e]
+            ka, kb, ca, cb, icg = (batch.rods[:, r, i] for i in range(5))
+            icg = np.where(np.isnan(icg), m * L * L, icg)
+            k[:, e] = (ka + kb) / L**2
+            c[:, e] = (ca + cb) / L**2
+            maa[:, e] = icg / L**2 + m / 4
+            mab[:, e] = m / 4 - icg / L**2
+    return TreeSystem(
+        topology=SEATED if seated else STANDING,
+        node_mass_kg=np.zeros((n, 16)),
+        stiffness_n_per_m=k, damping_n_s_per_m=c,
+        mass_aa_kg=maa, mass_bb_kg=maa, mass_ab_kg=mab,
+        total_mass_kg=np.full(n, body.total_mass_kg),
+    )

@@ -1,0 +1,77 @@
+"""Modal analysis: undamped natural frequencies, mode shapes, modal damping.
+
+Also the modal-superposition FRF of the lumped model with Rayleigh damping
+(Eqs. 3.13-3.18, 3.29, 3.32-3.34), written in coordinates relative to the
+platform: M z̈ + C ż + K z = -M 1 ÿ with x = y + z. See docs/models.md for why
+this departs from the thesis's absolute-coordinate force vector.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from .system import TreeSystem
+
+TWO_PI = 2.0 * np.pi
+
+
+def undamped_modes(system: TreeSystem) -> tuple[np.ndarray, np.ndarray]:
+    """Natural frequencies (batch, n_free) in Hz, ascending, and mass-normalised
+    mode shapes (batch, n_nodes, n_free) with zeros at the prescribed nodes."""
+    K, _, M = system.dense()
+    r = system.topology.free
+    Kr, Mr = K[:, r][:, :, r], M[:, r][:, :, r]
+    L = np.linalg.cholesky(Mr)
+    Linv = np.linalg.inv(L)
+    A = Linv @ Kr @ np.swapaxes(Linv, 1, 2)
+    A = 0.5 * (A + np.swapaxes(A, 1, 2))
+    lam, V = np.linalg.eigh(A)
+    U = np.swapaxes(Linv, 1, 2) @ V
+    shapes = np.zeros((system.batch_size, system.topology.n_nodes, len(r)))
+    shapes[:, r, :] = U
+    return np.sqrt(np.clip(lam, 0.0, None)) / TWO_PI, shapes
+
+
+def rayleigh_ratios(frequency_hz: np.ndarray, rayleigh: np.ndarray,
+                    mode_factors: np.ndarray) -> np.ndarray:
+    """Eq. 3.29 with f in Hz: ξ_r = (α/(2 f_r) + β f_r / 2) · factor_r, (batch, modes)."""
+    alpha, beta = rayleigh[:, :1], rayleigh[:, 1:2]
+    return (alpha / (2 * frequency_hz) + beta * frequency_hz / 2) * mode_factors
+
+
+def modal_damping_from_matrix(system: TreeSystem, shapes: np.ndarray,
+                              frequency_hz: np.ndarray) -> np.ndarray:
+    """ξ_r = u_rᵀ C u_r / (2 ω_r) for mass-normalised modes (diagonal of the
+    modal damping matrix; exact when damping is proportional)."""
+    _, C, _ = system.dense()
+    cr = np.einsum("bir,bij,bjr->br", shapes, C, shapes)
+    return cr / (2 * TWO_PI * frequency_hz)
+
+
+def modal_nodal_response(system: TreeSystem, omega_rad_s: np.ndarray,
+                         rayleigh: np.ndarray, mode_factors: np.ndarray) -> np.ndarray:
+    """Nodal response (n_nodes, batch, F) per unit base displacement by modal superposition."""
+    f_hz, U = undamped_modes(system)
+    xi = rayleigh_ratios(f_hz, rayleigh, mode_factors)
+    wr = TWO_PI * f_hz                                         # (b, r)
+    w = np.asarray(omega_rad_s, float)[None, :, None]          # (1, F, 1)
+    weights = system.inertia_weights_kg()                      # (b, n)
+    gamma = np.einsum("bn,bnr->br", weights, U)                # participation u_rᵀ M 1
+    h = w**2 / (wr[:, None, :] ** 2 - w**2 + 2j * xi[:, None, :] * wr[:, None, :] * w)
+    z = np.einsum("bnr,br,bfr->nbf", U, gamma, h)
+    return 1.0 + z
+
+
+def modal_damping_matrix(system: TreeSystem, rayleigh: np.ndarray,
+                         mode_factors: np.ndarray) -> np.ndarray:
+    """Full damping matrix (batch, n, n) equivalent to the modal ratios, for the dense
+    oracle: C_rr = M U diag(2 ξ ω) Uᵀ M, coupled so that C 1 = 0 (relative damping)."""
+    f_hz, U = undamped_modes(system)
+    xi = rayleigh_ratios(f_hz, rayleigh, mode_factors)
+    _, _, M = system.dense()
+    MU = M @ U
+    C = np.einsum("bir,br,bjr->bij", MU, 2 * xi * TWO_PI * f_hz, MU)
+    r = system.topology.free
+    s0 = system.topology.prescribed[0]
+    C[:, r, s0] = -C[:, r][:, :, r].sum(axis=2)
+    C[:, s0, r] = C[:, r, s0]
+    return C

@@ -1,0 +1,152 @@
+"""A vibratory model of one subject: build, respond, analyse.
+
+    >>> from models import reference
+    >>> m = VibratoryModel.of("fe-standing", reference.subject("us50m"))
+    >>> nams = m.response(reference.parameter_set("thesis-4.3"), [1.0, 5.0], "nams")
+
+The same methods take a :class:`ParameterBatch` for many parameter sets at once.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from . import fe, lumped
+from .batch import ParameterBatch
+from .dense_solver import nodal_response_dense
+from .errors import ModelInputError
+from .modal import (modal_damping_from_matrix, modal_damping_matrix, modal_nodal_response,
+                    rayleigh_ratios, undamped_modes)
+from .params import MODELS, ParameterSet
+from .segments import Body
+from .subject import Subject
+from .system import Topology, TreeSystem
+from .tree_solver import nodal_response
+
+OUTPUTS = ("nams", "am", "dpmi", "tr")
+TWO_PI = 2.0 * np.pi
+#: Default node for transmissibility: the head.
+DEFAULT_NODE = {"lumped-standing": "H", "fe-standing": "1", "fe-seated": "1"}
+
+
+def check_frequencies(frequency_hz) -> np.ndarray:
+    f = np.atleast_1d(np.asarray(frequency_hz, float))
+    if f.ndim != 1 or f.size == 0:
+        raise ModelInputError("frequency_hz must be a non-empty list of numbers", field="frequency_hz")
+    bad = np.flatnonzero(~np.isfinite(f) | (f < 0))
+    if bad.size:
+        raise ModelInputError(
+            f"frequency_hz[{bad[0]}] must be a finite frequency >= 0 Hz, got {f[bad[0]]}",
+            field="frequency_hz")
+    return f
+
+
+@dataclass(frozen=True)
+class Modes:
+    """Undamped modes of each system of a batch.
+
+    natural_frequencies_hz (batch, n_modes) ascending; shapes (batch, n_nodes,
+    n_modes) mass-normalised with zeros at prescribed nodes; damping_ratios
+    (batch, n_modes) for the lumped model, else None.
+    """
+
+    natural_frequencies_hz: np.ndarray
+    shapes: np.ndarray
+    damping_ratios: np.ndarray | None
+    node_names: tuple[str, ...]
+
+
+@dataclass(frozen=True)
+class VibratoryModel:
+    name: str
+    body: Body
+
+    @classmethod
+    def of(cls, name: str, subject: Subject | Body) -> "VibratoryModel":
+        if name not in MODELS:
+            raise ModelInputError(f"model must be one of {', '.join(MODELS)}, got {name!r}",
+                                  field="model")
+        body = subject if isinstance(subject, Body) else Body.of(subject)
+        return cls(name, body)
+
+    @property
+    def topology(self) -> Topology:
+        return {"lumped-standing": lumped.TOPOLOGY, "fe-standing": fe.STANDING,
+                "fe-seated": fe.SEATED}[self.name]
+
+    def _batch(self, params: ParameterSet | ParameterBatch) -> ParameterBatch:
+        batch = params if isinstance(params, ParameterBatch) else ParameterBatch.of(params)
+        if batch.model != self.name:
+            raise ModelInputError(
+                f"parameter set is for model {batch.model!r}, not {self.name!r}", field="params")
+        return batch
+
+    def system(self, params: ParameterSet | ParameterBatch) -> TreeSystem:
+        batch = self._batch(params)
+        if self.name == "lumped-standing":
+            return lumped.build(self.body, batch)
+        return fe.build(self.body, batch, seated=self.name == "fe-seated")
+
+    def nodal_response(self, params, frequency_hz, *, method: str = "fast") -> np.ndarray:
+        """Complex displacement of every node per unit base displacement,
+        (n_nodes, batch, n_freq). ``method`` 'fast' (tree/modal kernel) or 'dense'."""
+        batch = self._batch(params)
+        system = self.system(batch)
+        omega = TWO_PI * check_frequencies(frequency_hz)
+        if batch.rayleigh is not None:
+            if method == "dense":
+                C = modal_damping_matrix(system, batch.rayleigh, batch.mode_factors)
+                return nodal_response_dense(system, omega, damping_matrix=C)
+            return modal_nodal_response(system, omega, batch.rayleigh, batch.mode_factors)
+        if method == "dense":
+            return nodal_response_dense(system, omega)
+        return nodal_response(system, omega)
+
+    def response(self, params, frequency_hz, output: str = "nams", node=None, *,
+                 method: str = "fast") -> np.ndarray:
+        """One FRF, (n_freq,) for a ParameterSet or (batch, n_freq) for a batch.
+
+        nams: F/(M_total ÿ) (Eqs. 3.8, 4.38, 5.43) · am: F/ÿ in kg ·
+        dpmi: F/ẏ in N s/m · tr: ẍ_node/ÿ (Eqs. 3.9, 4.42, 5.46).
+        """
+        return self.responses(params, frequency_hz, [(output, node)], method=method)[0]
+
+    def responses(self, params, frequency_hz, outputs, *, method: str = "fast") -> list[np.ndarray]:
+        """Several FRFs from one solve; ``outputs`` is a list of (output, node)."""
+        single = isinstance(params, ParameterSet)
+        batch = self._batch(params)
+        f = check_frequencies(frequency_hz)
+        x = self.nodal_response(batch, f, method=method)
+        system = self.system(batch)
+        result = []
+        for output, node in outputs:
+            result.append(self._output(system, x, f, output, node))
+        return [r[0] for r in result] if single else result
+
+    def _output(self, system: TreeSystem, x: np.ndarray, f: np.ndarray, output: str, node):
+        if output not in OUTPUTS:
+            raise ModelInputError(f"output must be one of {', '.join(OUTPUTS)}, got {output!r}",
+                                  field="output")
+        if output == "tr":
+            idx = self.topology.node_index(DEFAULT_NODE[self.name] if node is None else node)
+            return x[idx]
+        w = system.inertia_weights_kg()
+        am = np.einsum("bn,nbf->bf", w, x)
+        if output == "am":
+            return am
+        if output == "nams":
+            return am / system.total_mass_kg[:, None]
+        return 1j * TWO_PI * f[None, :] * am          # F / ẏ = jω · AM
+
+    def modes(self, params) -> Modes:
+        batch = self._batch(params)
+        system = self.system(batch)
+        f_hz, shapes = undamped_modes(system)
+        xi = None
+        if self.name == "lumped-standing":
+            if batch.rayleigh is not None:
+                xi = rayleigh_ratios(f_hz, batch.rayleigh, batch.mode_factors)
+            else:
+                xi = modal_damping_from_matrix(system, shapes, f_hz)
+        return Modes(f_hz, shapes, xi, self.topology.node_names)

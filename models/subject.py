@@ -1,0 +1,155 @@
+"""A subject: the 31 anthropometric measurements of Table B and body mass.
+
+Measurements are given in cm (the thesis's unit and the unit of the edge);
+:meth:`Subject.length_m` converts them once for the SI core.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, fields
+
+from .errors import ModelInputError
+
+#: Table B symbols L1..L31 in order, as field names (value in cm).
+MEASUREMENTS: tuple[str, ...] = (
+    "standing_height_cm",          # L1
+    "shoulder_height_cm",          # L2
+    "armpit_height_cm",            # L3
+    "waist_height_cm",             # L4
+    "seated_height_cm",            # L5
+    "head_length_cm",              # L6
+    "head_breadth_cm",             # L7
+    "head_to_chin_height_cm",      # L8
+    "neck_circumference_cm",       # L9
+    "shoulder_breadth_cm",         # L10
+    "chest_depth_cm",              # L11
+    "chest_breadth_cm",            # L12
+    "waist_depth_cm",              # L13
+    "waist_breadth_cm",            # L14
+    "buttock_depth_cm",            # L15
+    "hip_breadth_cm",              # L16
+    "shoulder_to_elbow_length_cm", # L17
+    "forearm_hand_length_cm",      # L18
+    "biceps_circumference_cm",     # L19
+    "elbow_circumference_cm",      # L20
+    "forearm_circumference_cm",    # L21
+    "wrist_circumference_cm",      # L22
+    "knee_height_cm",              # L23
+    "thigh_circumference_cm",      # L24
+    "upper_leg_circumference_cm",  # L25
+    "knee_circumference_cm",       # L26
+    "calf_circumference_cm",       # L27
+    "ankle_circumference_cm",      # L28
+    "ankle_height_cm",             # L29
+    "foot_breadth_cm",             # L30
+    "foot_length_cm",              # L31
+)
+
+#: Plausible adult body mass, kg (inclusive).
+MASS_RANGE_KG = (30.0, 250.0)
+
+
+@dataclass(frozen=True)
+class Subject:
+    """Anthropometry of one subject (Table B); lengths in cm, mass in kg."""
+
+    mass_kg: float
+    standing_height_cm: float
+    shoulder_height_cm: float
+    armpit_height_cm: float
+    waist_height_cm: float
+    seated_height_cm: float
+    head_length_cm: float
+    head_breadth_cm: float
+    head_to_chin_height_cm: float
+    neck_circumference_cm: float
+    shoulder_breadth_cm: float
+    chest_depth_cm: float
+    chest_breadth_cm: float
+    waist_depth_cm: float
+    waist_breadth_cm: float
+    buttock_depth_cm: float
+    hip_breadth_cm: float
+    shoulder_to_elbow_length_cm: float
+    forearm_hand_length_cm: float
+    biceps_circumference_cm: float
+    elbow_circumference_cm: float
+    forearm_circumference_cm: float
+    wrist_circumference_cm: float
+    knee_height_cm: float
+    thigh_circumference_cm: float
+    upper_leg_circumference_cm: float
+    knee_circumference_cm: float
+    calf_circumference_cm: float
+    ankle_circumference_cm: float
+    ankle_height_cm: float
+    foot_breadth_cm: float
+    foot_length_cm: float
+    name: str = "subject"
+    source: str = ""
+
+    def __post_init__(self) -> None:
+        for name in ("mass_kg", *MEASUREMENTS):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, (int, float)):
+                raise ModelInputError(
+                    f"Subject.{name} must be a number, got {value!r}", field=name)
+            if not math.isfinite(value) or value <= 0:
+                raise ModelInputError(
+                    f"Subject.{name} must be a positive finite number, got {value}",
+                    field=name)
+        lo, hi = MASS_RANGE_KG
+        if not lo <= self.mass_kg <= hi:
+            raise ModelInputError(
+                f"Subject.mass_kg must be within the plausible adult range "
+                f"{lo:g}..{hi:g} kg, got {self.mass_kg}", field="mass_kg")
+        if not self.shoulder_height_cm < self.standing_height_cm:
+            raise ModelInputError(
+                f"Subject.shoulder_height_cm must be below standing_height_cm "
+                f"({self.standing_height_cm}), got {self.shoulder_height_cm}",
+                field="shoulder_height_cm")
+        # Derived semi-axes of Table A that can turn negative.
+        L = self.length_cm
+        derived = (
+            ("neck", "(standing_height_cm - shoulder_height_cm - head_length_cm)/2",
+             (L(1) - L(2) - L(6)) / 2, "head_length_cm"),
+            ("upper leg", "(shoulder_height_cm - shoulder_to_elbow_length_cm - knee_height_cm)/2",
+             (L(2) - L(17) - L(23)) / 2, "knee_height_cm"),
+            ("lower leg", "(knee_height_cm - ankle_height_cm)/2",
+             (L(23) - L(29)) / 2, "ankle_height_cm"),
+        )
+        for segment, formula, value, field in derived:
+            if value <= 0:
+                raise ModelInputError(
+                    f"Subject: the {segment} semi-axis c = {formula} must be positive, "
+                    f"got {value:.4g} cm; check {field} ({getattr(self, field)})",
+                    field=field)
+
+    def length_cm(self, k: int) -> float:
+        """Table B measurement L_k in cm (k = 1..31)."""
+        return float(getattr(self, MEASUREMENTS[k - 1]))
+
+    def length_m(self, k: int) -> float:
+        """Table B measurement L_k in metres (k = 1..31)."""
+        return self.length_cm(k) / 100.0
+
+    def to_dict(self) -> dict:
+        return {f.name: getattr(self, f.name) for f in fields(self)}
+
+    @classmethod
+    def from_dict(cls, data: dict) -> "Subject":
+        """Build from a mapping; unknown or missing keys are named in the error."""
+        if not isinstance(data, dict):
+            raise ModelInputError(f"Subject must be a JSON object, got {type(data).__name__}")
+        known = {f.name for f in fields(cls)}
+        unknown = sorted(set(data) - known)
+        if unknown:
+            raise ModelInputError(
+                f"Subject: unknown field(s) {', '.join(unknown)}; expected the 31 "
+                f"Table B measurements (*_cm), mass_kg, and optional name/source",
+                field=unknown[0])
+        missing = [n for n in ("mass_kg", *MEASUREMENTS) if n not in data]
+        if missing:
+            raise ModelInputError(
+                f"Subject: missing field(s) {', '.join(missing)}", field=missing[0])
+        return cls(**data)

@@ -1,0 +1,1 @@
+"""humanvib application layer: the command line and the HTTP service."""

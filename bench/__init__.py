@@ -1,0 +1,1 @@
+"""Benchmarks (not tests): each module has main() printing its figures and ratios."""

@@ -47,6 +47,9 @@ def main(argv: list[str] | None = None) -> int:
     except (ValueError, FileNotFoundError) as exc:   # ModelInputError is a ValueError
         print(f"humanvib {args.command}: error: {exc}", file=sys.stderr)
         return 2
+    except BrokenPipeError:                        # e.g. `humanvib ... | head`
+        sys.stderr.close()
+        return 0
     except KeyboardInterrupt:
         print("humanvib: interrupted", file=sys.stderr)
         return 130

@@ -1,0 +1,270 @@
+"""CLI commands of the model core: segments, modes, frf, damping, params, subjects."""
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from models import reference
+from models.errors import ModelInputError
+from models.lumped import spring_stiffness_n_per_m
+from models.model import OUTPUTS, VibratoryModel
+from models.params import MODELS
+from models.peak_damping import fit_sdof_peak, iterative_peak_damping, rayleigh_from_modes
+from models.segments import Body
+
+from .frf_format import frf_columns, frf_csv, frf_plot_png
+
+MAX_FREQUENCIES = 100_000
+YLABEL = {"nams": "NAMS", "am": "apparent mass (kg)", "dpmi": "DPMI (N s/m)", "tr": "TR"}
+
+
+def _print_json(data) -> None:
+    json.dump(data, sys.stdout, indent=2)
+    sys.stdout.write("\n")
+
+
+def _pair(text: str, what: str) -> tuple[float, float]:
+    try:
+        a, b = (float(v) for v in text.split(","))
+    except ValueError:
+        raise ModelInputError(f"{what} must be two numbers 'A,B', got {text!r}", field=what) from None
+    return a, b
+
+
+def frequency_grid(fmin: float, fmax: float, df: float) -> np.ndarray:
+    """fmin, fmin+df, ... up to fmax inclusive (within rounding)."""
+    if not fmin >= 0:
+        raise ModelInputError(f"--fmin must be >= 0 Hz, got {fmin}", field="fmin")
+    if not fmax > fmin:
+        raise ModelInputError(f"--fmax must be above --fmin ({fmin}), got {fmax}", field="fmax")
+    if not df > 0:
+        raise ModelInputError(f"--df must be > 0 Hz, got {df}", field="df")
+    n = int(np.floor((fmax - fmin) / df + 1e-9)) + 1
+    if n > MAX_FREQUENCIES:
+        raise ModelInputError(f"the grid has {n} frequencies; at most {MAX_FREQUENCIES} allowed",
+                              field="df")
+    return fmin + df * np.arange(n)
+
+
+# ------------------------------------------------------------------ segments
+def _segments(args) -> int:
+    body = Body.of(reference.subject(args.subject))
+    rows = [{"name": s.name, "a_m": s.a_m, "b_m": s.b_m, "c_m": s.c_m, "mass_kg": float(m),
+             "d_m": s.d_m, "fe_mass_kg": float(fm)}
+            for s, m, fm in zip(body.segments, body.lumped_mass_kg, body.fe_mass_kg)]
+    if args.json:
+        _print_json({"segments": rows, "total_mass_kg": body.total_mass_kg,
+                     "fe_density_kg_per_m3": body.density_kg_per_m3})
+        return 0
+    print(f"{'seg':4} {'a (cm)':>8} {'b (cm)':>8} {'c (cm)':>8} {'d (cm)':>8} {'M_i (kg)':>9} {'FE m (kg)':>9}")
+    for r in rows:
+        print(f"{r['name']:4} {r['a_m']*100:8.3f} {r['b_m']*100:8.3f} {r['c_m']*100:8.3f} "
+              f"{r['d_m']*100:8.3f} {r['mass_kg']:9.3f} {r['fe_mass_kg']:9.3f}")
+    print(f"FE density {body.density_kg_per_m3:.1f} kg/m³")
+    return 0
+
+
+# --------------------------------------------------------------------- modes
+def _model_and_params(args):
+    model = VibratoryModel.of(args.model, reference.subject(args.subject))
+    params = reference.parameter_set(args.params)
+    return model, params
+
+
+def _modes(args) -> int:
+    model, params = _model_and_params(args)
+    modes = model.modes(params)
+    f = modes.natural_frequencies_hz[0]
+    shapes = modes.shapes[0]
+    shapes = shapes / np.abs(shapes).max(axis=0)          # unit largest nodal amplitude
+    out = {"natural_frequencies_hz": f.tolist(),
+           "node_names": list(modes.node_names),
+           "mode_shapes": shapes.T.tolist()}
+    if args.model == "lumped-standing":
+        out["modal_damping_ratios"] = modes.damping_ratios[0].tolist()
+        out["stiffness_n_per_m"] = spring_stiffness_n_per_m(
+            model.body, params.modulus_array()[None, :])[0].tolist()
+    if args.json:
+        _print_json(out)
+        return 0
+    print(f"{'mode':>4} {'f_n (Hz)':>10}" + (f" {'xi':>8}" if "modal_damping_ratios" in out else ""))
+    for i, fi in enumerate(f):
+        extra = f" {out['modal_damping_ratios'][i]:8.3f}" if "modal_damping_ratios" in out else ""
+        print(f"{i + 1:4d} {fi:10.3f}{extra}")
+    if "stiffness_n_per_m" in out:
+        print("k1..k14 (kN/m): " + ", ".join(f"{k/1e3:.2f}" for k in out["stiffness_n_per_m"]))
+    return 0
+
+
+# ----------------------------------------------------------------------- frf
+def _frf(args) -> int:
+    model, params = _model_and_params(args)
+    f = frequency_grid(args.fmin, args.fmax, args.df)
+    values = model.response(params, f, args.output, args.node)
+    cols = frf_columns(f, values)
+    if args.plot:
+        node = f" node {args.node}" if args.output == "tr" and args.node else ""
+        Path(args.plot).write_bytes(frf_plot_png(
+            f, values, title=f"{args.output.upper()}{node}: {args.model}, {args.subject}, {args.params}",
+            ylabel=YLABEL[args.output]))
+    if args.csv:
+        text = frf_csv(cols)
+        if args.csv == "-":
+            sys.stdout.write(text)
+        else:
+            Path(args.csv).write_text(text)
+    if args.json:
+        _print_json(cols)
+    elif not args.csv == "-" and not args.csv and not args.plot:
+        for row in zip(cols["frequency_hz"], cols["modulus"], cols["phase_deg"]):
+            print(f"{row[0]:10.4f} {row[1]:12.6g} {row[2]:10.3f}")
+    return 0
+
+
+# ------------------------------------------------------------------- damping
+def _damping_peak(args) -> int:
+    if args.point:
+        pts = [_pair(p, "--point") for p in args.point]
+        for name in ("peak", "left", "right"):
+            v = getattr(args, name)
+            if v:
+                pts.append(_pair(v, f"--{name}"))
+        f, tr = np.array(pts).T
+        order = np.argsort(f)
+        r = fit_sdof_peak(f[order], tr[order])
+        out = {"damping_ratio": r.damping_ratio, "natural_frequency_hz": r.natural_frequency_hz,
+               "iterations": r.iterations, "peak_transmissibility": r.peak_transmissibility,
+               "method": "least-squares single-DOF fit of Eq. 3.20"}
+    else:
+        missing = [n for n in ("peak", "left", "right") if not getattr(args, n)]
+        if missing:
+            raise ModelInputError(f"damping peak needs --peak, --left and --right (missing "
+                                  f"{', '.join('--' + m for m in missing)}), or --point F,TR for a fit")
+        r = iterative_peak_damping(_pair(args.peak, "--peak"), _pair(args.left, "--left"),
+                                   _pair(args.right, "--right"))
+        out = {"damping_ratio": r.damping_ratio, "natural_frequency_hz": r.natural_frequency_hz,
+               "iterations": r.iterations, "peak_transmissibility": r.peak_transmissibility,
+               "method": "iterative scheme of section 3.5.2 (Eqs. 3.24-3.28)"}
+    if args.json:
+        _print_json(out)
+    else:
+        print(f"xi = {out['damping_ratio']:.4f}, f_n = {out['natural_frequency_hz']:.4f} Hz "
+              f"({out['iterations']} iterations; {out['method']})")
+    return 0
+
+
+def _damping_rayleigh(args) -> int:
+    alpha, beta = rayleigh_from_modes([_pair(m, "--mode") for m in args.mode or []])
+    if args.json:
+        _print_json({"alpha": alpha, "beta": beta})
+    else:
+        print(f"alpha = {alpha:.6g}, beta = {beta:.6g} (Eq. 3.29, f in Hz)")
+    return 0
+
+
+# -------------------------------------------------------------------- params
+def _params_show(args) -> int:
+    p = reference.parameter_set(args.name)
+    if args.json:
+        _print_json(p.to_json())
+        return 0
+    print(f"{p.name or args.name}: {p.model}\n  {p.provenance}")
+    if p.notes:
+        print(f"  note: {p.notes}")
+    for n in p.segment_names:
+        eta = f"  eta = {p.viscosity_pa_s[n]:.4g} Pa s" if p.viscosity_pa_s is not None else ""
+        print(f"  {n:4} E = {p.elastic_modulus_pa[n]:.4g} Pa{eta}")
+    if p.damping is not None:
+        print(f"  damping: {json.dumps(p.damping.to_json())}")
+    if p.rods is not None:
+        for r, rp in p.rods.items():
+            print(f"  rod {r}: {json.dumps(rp.to_json())}")
+    return 0
+
+
+def _params_list(args) -> int:
+    rows = []
+    for name in reference.parameter_set_names():
+        p = reference.parameter_set(name)
+        rows.append({"name": name, "model": p.model, "provenance": p.provenance, "notes": p.notes})
+    if args.json:
+        _print_json({"parameter_sets": rows})
+    else:
+        for r in rows:
+            print(f"{r['name']:12} {r['model']:16} {r['provenance'][:80]}")
+    return 0
+
+
+def _subjects_list(args) -> int:
+    rows = [{"name": n, "source": reference.subject(n).source, "mass_kg": reference.subject(n).mass_kg}
+            for n in reference.subject_names()]
+    if args.json:
+        _print_json({"subjects": rows})
+    else:
+        for r in rows:
+            print(f"{r['name']:10} {r['mass_kg']:6.1f} kg  {r['source']}")
+    return 0
+
+
+def _add_model_args(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--model", required=True, choices=MODELS)
+    p.add_argument("--subject", required=True, help="reference subject name or JSON file")
+    p.add_argument("--params", required=True, help="reference parameter set name or JSON file")
+
+
+def register(sub) -> None:
+    p = sub.add_parser("segments", help="semi-axes and masses of the 15 segments")
+    p.add_argument("--subject", required=True, help="reference subject name or JSON file")
+    p.add_argument("--json", action="store_true")
+    p.set_defaults(func=_segments)
+
+    p = sub.add_parser("modes", help="natural frequencies and mode shapes")
+    _add_model_args(p)
+    p.add_argument("--json", action="store_true")
+    p.set_defaults(func=_modes)
+
+    p = sub.add_parser("frf", help="a frequency response: NAMS, AM, DPMI or TR")
+    _add_model_args(p)
+    p.add_argument("--output", default="nams", choices=OUTPUTS)
+    p.add_argument("--node", default=None,
+                   help="TR node: a segment name for the lumped model (default H), a node number 1-16 for FE (default 1)")
+    p.add_argument("--fmin", type=float, default=0.5)
+    p.add_argument("--fmax", type=float, default=20.0)
+    p.add_argument("--df", type=float, default=0.05)
+    p.add_argument("--json", action="store_true")
+    p.add_argument("--csv", nargs="?", const="-", default=None, metavar="FILE",
+                   help="write CSV (frequency_hz,real,imag,modulus,phase_deg) to FILE, or stdout")
+    p.add_argument("--plot", metavar="FILE.png", help="draw modulus and phase to a PNG file")
+    p.set_defaults(func=_frf)
+
+    p = sub.add_parser("damping", help="modal damping from transmissibility peaks")
+    dsub = p.add_subparsers(dest="damping_command", required=True, parser_class=type(p))
+    q = dsub.add_parser("peak", help="damping ratio of one TR peak (section 3.5.2), or a least-squares fit with --point")
+    q.add_argument("--peak", help="F,TR at the peak")
+    q.add_argument("--left", help="F,TR left of the peak")
+    q.add_argument("--right", help="F,TR right of the peak")
+    q.add_argument("--point", action="append", help="F,TR (repeat): fit Eq. 3.20 by least squares instead")
+    q.add_argument("--json", action="store_true")
+    q.set_defaults(func=_damping_peak)
+    q = dsub.add_parser("rayleigh", help="Rayleigh alpha, beta from two modes (Eq. 3.29, f in Hz)")
+    q.add_argument("--mode", action="append", help="F,XI (give twice)")
+    q.add_argument("--json", action="store_true")
+    q.set_defaults(func=_damping_rayleigh)
+
+    p = sub.add_parser("params", help="reference parameter sets")
+    psub = p.add_subparsers(dest="params_command", required=True, parser_class=type(p))
+    q = psub.add_parser("show", help="print one parameter set")
+    q.add_argument("name", help="reference name or JSON file")
+    q.add_argument("--json", action="store_true")
+    q.set_defaults(func=_params_show)
+    q = psub.add_parser("list", help="list the reference parameter sets")
+    q.add_argument("--json", action="store_true")
+    q.set_defaults(func=_params_list)
+
+    p = sub.add_parser("subjects", help="reference subjects")
+    p.add_argument("--json", action="store_true")
+    p.set_defaults(func=_subjects_list)

@@ -1,0 +1,53 @@
+"""Presenting a complex FRF: the JSON/CSV columns and the modulus/phase plot.
+
+Columns: frequency_hz, real, imag, modulus, phase_deg. The phase is the
+principal value in (-180, 180] degrees; the plot unwraps it for reading.
+"""
+from __future__ import annotations
+
+import io
+
+import numpy as np
+
+COLUMNS = ("frequency_hz", "real", "imag", "modulus", "phase_deg")
+
+
+def frf_columns(frequency_hz: np.ndarray, values: np.ndarray) -> dict[str, list[float]]:
+    values = np.asarray(values, complex)
+    return {
+        "frequency_hz": [float(v) for v in frequency_hz],
+        "real": values.real.tolist(),
+        "imag": values.imag.tolist(),
+        "modulus": np.abs(values).tolist(),
+        "phase_deg": np.degrees(np.angle(values)).tolist(),
+    }
+
+
+def frf_csv(columns: dict[str, list[float]]) -> str:
+    out = io.StringIO()
+    out.write(",".join(COLUMNS) + "\n")
+    for row in zip(*(columns[c] for c in COLUMNS)):
+        out.write(",".join(repr(float(v)) for v in row) + "\n")
+    return out.getvalue()
+
+
+def frf_plot_png(frequency_hz, values, *, title: str, ylabel: str) -> bytes:
+    """Modulus and (unwrapped) phase against frequency, as PNG bytes."""
+    import matplotlib
+    matplotlib.use("Agg")
+    from matplotlib.figure import Figure
+
+    values = np.asarray(values, complex)
+    fig = Figure(figsize=(7, 6))
+    ax1, ax2 = fig.subplots(2, 1, sharex=True)
+    ax1.plot(frequency_hz, np.abs(values))
+    ax1.set_ylabel(f"|{ylabel}|")
+    ax1.set_title(title)
+    ax1.grid(True, alpha=0.3)
+    ax2.plot(frequency_hz, np.degrees(np.unwrap(np.angle(values))))
+    ax2.set_ylabel("phase (deg)")
+    ax2.set_xlabel("frequency (Hz)")
+    ax2.grid(True, alpha=0.3)
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=100)
+    return buf.getvalue()

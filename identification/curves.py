@@ -1,0 +1,203 @@
+"""A measured frequency-response curve: what a fit is asked to reproduce.
+
+A curve is one quantity (``nams``, ``am``, ``dpmi`` or ``tr`` at a node) sampled
+at strictly increasing frequencies in Hz, held as complex values, with optional
+per-point weights. CSV files carry either modulus and phase or real and
+imaginary parts; the file that ``humanvib frf --csv`` writes
+(``frequency_hz,real,imag,modulus,phase_deg``) is a valid curve as it stands.
+"""
+from __future__ import annotations
+
+import io
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from models.errors import ModelInputError
+from models.model import OUTPUTS
+
+MIN_POINTS = 5
+PHASE_UNITS = ("deg", "rad")
+#: Columns a curve file may have; anything else is rejected.
+KNOWN_COLUMNS = ("frequency_hz", "real", "imag", "modulus", "phase_deg", "phase_rad",
+                 "phase", "weight")
+
+
+def _array(where: str, values) -> np.ndarray:
+    a = np.asarray(values, dtype=float) if not np.iscomplexobj(values) else np.asarray(values)
+    if a.ndim != 1:
+        raise ModelInputError(f"Curve.{where} must be one-dimensional, got shape {a.shape}",
+                              field=where)
+    bad = np.flatnonzero(~np.isfinite(a))
+    if bad.size:
+        raise ModelInputError(
+            f"Curve.{where}[{bad[0]}] must be finite, got {a[bad[0]]}", field=where)
+    return a
+
+
+@dataclass(frozen=True, eq=False)
+class Curve:
+    """One measured FRF.
+
+    frequency_hz (N,) strictly increasing, > 0 · value (N,) complex (modulus and
+    phase of the measured quantity) · weight (N,) >= 0, default ones · node:
+    the transmissibility node ("1".."16" for FE models, a segment name for the
+    lumped model), None for driving-point quantities · name: a label for reports.
+    """
+
+    quantity: str
+    frequency_hz: np.ndarray
+    value: np.ndarray
+    weight: np.ndarray | None = None
+    node: str | None = None
+    name: str = ""
+
+    def __post_init__(self) -> None:
+        if self.quantity not in OUTPUTS:
+            raise ModelInputError(
+                f"Curve.quantity must be one of {', '.join(OUTPUTS)}, got {self.quantity!r}",
+                field="quantity")
+        if self.node is not None and self.quantity != "tr":
+            raise ModelInputError(
+                f"Curve.node is only for quantity 'tr', got node {self.node!r} for "
+                f"{self.quantity!r}", field="node")
+        f = _array("frequency_hz", self.frequency_hz)
+        v = _array("value", np.asarray(self.value, complex))
+        w = np.ones_like(f) if self.weight is None else _array("weight", self.weight)
+        _check_lengths(f, v, w)
+        _check_frequencies(f)
+        if np.any(w < 0) or not np.any(w > 0):
+            i = int(np.argmin(w))
+            raise ModelInputError(
+                f"Curve.weight must be >= 0 with at least one > 0, got weight[{i}] = {w[i]}",
+                field="weight")
+        for name, a in (("frequency_hz", f), ("value", v), ("weight", w)):
+            a.setflags(write=False)
+            object.__setattr__(self, name, a)
+
+    @property
+    def modulus(self) -> np.ndarray:
+        return np.abs(self.value)
+
+    @property
+    def phase_rad(self) -> np.ndarray:
+        return np.angle(self.value)
+
+    @property
+    def label(self) -> str:
+        if self.name:
+            return self.name
+        return self.quantity if self.node is None else f"{self.quantity}@{self.node}"
+
+    @classmethod
+    def from_csv(cls, source, *, quantity: str = "nams", node: str | None = None,
+                 phase_unit: str = "deg") -> "Curve":
+        """Read a curve from a CSV path or CSV text (see the module docstring).
+
+        Columns: ``frequency_hz`` and either ``real``,``imag`` or ``modulus`` with
+        ``phase_deg`` | ``phase_rad`` | ``phase`` (in ``phase_unit``); optional
+        ``weight``. When both forms are present, modulus and phase are used.
+        """
+        if phase_unit not in PHASE_UNITS:
+            raise ModelInputError(
+                f"phase_unit must be 'deg' or 'rad', got {phase_unit!r}", field="phase_unit")
+        table, origin = _read_table(source)
+        f, value, weight = _columns(table, origin, phase_unit)
+        name = Path(origin).stem if origin != "<text>" else ""
+        return cls(quantity, f, value, weight, None if node is None else str(node), name)
+
+
+def _check_lengths(f, v, w) -> None:
+    if not len(f) == len(v) == len(w):
+        raise ModelInputError(
+            f"Curve: frequency_hz, value and weight must have one length, got "
+            f"{len(f)}, {len(v)}, {len(w)}", field="value")
+    if len(f) < MIN_POINTS:
+        raise ModelInputError(
+            f"Curve must have at least {MIN_POINTS} points, got {len(f)}", field="frequency_hz")
+
+
+def _check_frequencies(f: np.ndarray) -> None:
+    if f[0] <= 0:
+        raise ModelInputError(
+            f"Curve.frequency_hz must be > 0 Hz, got {f[0]} at row 0", field="frequency_hz")
+    steps = np.flatnonzero(np.diff(f) <= 0)
+    if steps.size:
+        i = steps[0] + 1
+        raise ModelInputError(
+            f"Curve.frequency_hz must be strictly increasing, got {f[i]} after {f[i - 1]} "
+            f"at row {i}", field="frequency_hz")
+
+
+def _read_table(source) -> tuple[pd.DataFrame, str]:
+    text_like = isinstance(source, str) and ("\n" in source or "," in source)
+    if text_like and not Path(source).is_file():
+        origin, handle = "<text>", io.StringIO(source)
+    else:
+        origin = str(source)
+        if not Path(origin).is_file():
+            raise ModelInputError(f"curve file {origin} does not exist", field="curve")
+        handle = origin
+    try:
+        table = pd.read_csv(handle, skipinitialspace=True, comment="#")
+    except (pd.errors.ParserError, pd.errors.EmptyDataError, UnicodeDecodeError) as exc:
+        raise ModelInputError(f"curve {origin}: not a readable CSV table ({exc})",
+                              field="curve") from None
+    table.columns = [str(c).strip() for c in table.columns]
+    return table, origin
+
+
+def _numeric(table: pd.DataFrame, origin: str, column: str) -> np.ndarray:
+    values = pd.to_numeric(table[column], errors="coerce").to_numpy(float)
+    bad = np.flatnonzero(~np.isfinite(values))
+    if bad.size:
+        raw = table[column].iloc[bad[0]]
+        raise ModelInputError(
+            f"curve {origin}: column {column!r} row {bad[0]} must be a finite number, "
+            f"got {raw!r}", field=column)
+    return values
+
+
+def _columns(table: pd.DataFrame, origin: str, phase_unit: str):
+    cols = list(table.columns)
+    unknown = [c for c in cols if c not in KNOWN_COLUMNS]
+    if unknown:
+        raise ModelInputError(
+            f"curve {origin}: unknown column(s) {', '.join(map(repr, unknown))}; expected "
+            f"{', '.join(KNOWN_COLUMNS)}", field=unknown[0])
+    if "frequency_hz" not in cols:
+        raise ModelInputError(f"curve {origin}: missing column 'frequency_hz'",
+                              field="frequency_hz")
+    f = _numeric(table, origin, "frequency_hz")
+    weight = _numeric(table, origin, "weight") if "weight" in cols else None
+    if "modulus" in cols:
+        return f, _polar(table, origin, phase_unit), weight
+    if "real" in cols and "imag" in cols:
+        return f, _numeric(table, origin, "real") + 1j * _numeric(table, origin, "imag"), weight
+    raise ModelInputError(
+        f"curve {origin}: needs columns 'modulus' with a phase column, or 'real' and 'imag'; "
+        f"got {', '.join(cols)}", field="modulus")
+
+
+def _polar(table: pd.DataFrame, origin: str, phase_unit: str) -> np.ndarray:
+    cols = list(table.columns)
+    phase_cols = [c for c in ("phase_deg", "phase_rad", "phase") if c in cols]
+    if not phase_cols:
+        raise ModelInputError(
+            f"curve {origin}: column 'modulus' needs a phase column 'phase_deg', 'phase_rad' "
+            f"or 'phase'", field="phase")
+    if len(phase_cols) > 1:
+        raise ModelInputError(
+            f"curve {origin}: give one phase column, got {', '.join(phase_cols)}", field="phase")
+    column = phase_cols[0]
+    unit = {"phase_deg": "deg", "phase_rad": "rad"}.get(column, phase_unit)
+    phase = _numeric(table, origin, column)
+    modulus = _numeric(table, origin, "modulus")
+    if np.any(modulus < 0):
+        i = int(np.argmin(modulus))
+        raise ModelInputError(
+            f"curve {origin}: column 'modulus' row {i} must be >= 0, got {modulus[i]}",
+            field="modulus")
+    return modulus * np.exp(1j * (np.deg2rad(phase) if unit == "deg" else phase))

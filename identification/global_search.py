@@ -1,0 +1,63 @@
+"""Population methods through pymoo: ``ga`` (pymoo's GA) and ``jaya`` (jaya.py).
+
+Both run on :class:`~identification.problem.FitProblem`, so they share pymoo's
+termination (``n_eval``), constraint handling and callbacks.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from pymoo.algorithms.soo.nonconvex.ga import GA
+from pymoo.operators.sampling.lhs import LHS
+from pymoo.optimize import minimize
+
+from .jaya import Jaya
+from .monitor import Monitor
+from .problem import FitProblem
+
+GA_POP_SIZE = 100
+JAYA_POP_SIZE = 50
+#: Candidates handed on to IPOPT by ``hybrid`` must differ by this much in unit space.
+DISTINCT_UNIT = 0.05
+
+
+@dataclass(frozen=True)
+class StageOutcome:
+    """Best points of a stage, best first, (k, size) in unit space; iterations run."""
+
+    candidates: np.ndarray
+    iterations: int
+
+
+def algorithm_for(method: str):
+    if method == "ga":
+        return GA(pop_size=GA_POP_SIZE, sampling=LHS(), eliminate_duplicates=True)
+    if method == "jaya":
+        return Jaya(pop_size=JAYA_POP_SIZE, sampling=LHS())
+    raise ValueError(f"not a pymoo method: {method}")
+
+
+def distinct_best(X: np.ndarray, F: np.ndarray, k: int) -> np.ndarray:
+    """Up to k rows of X, best F first, pairwise at least DISTINCT_UNIT apart (max-norm)."""
+    chosen: list[np.ndarray] = []
+    for i in np.argsort(F):
+        if all(np.max(np.abs(X[i] - c)) >= DISTINCT_UNIT for c in chosen):
+            chosen.append(X[i])
+        if len(chosen) == k:
+            break
+    return np.array(chosen)
+
+
+def run(method: str, monitor: Monitor, *, budget: int, seed: int, keep: int = 1) -> StageOutcome:
+    """Run ``ga`` or ``jaya`` for ``budget`` evaluations."""
+    res = minimize(FitProblem(monitor), algorithm_for(method), ("n_eval", budget),
+                   seed=seed, copy_algorithm=False, verbose=False)
+    pop = res.algorithm.pop
+    X, F, cv = pop.get("X"), pop.get("F")[:, 0], pop.get("cv").reshape(-1)
+    F = np.where(cv > 0, np.inf, F)
+    candidates = distinct_best(X, F, keep)
+    if monitor.best_u is not None:
+        candidates = np.vstack([monitor.best_u, candidates])
+        candidates = distinct_best(candidates, np.arange(len(candidates), dtype=float), keep)
+    return StageOutcome(candidates, int(res.algorithm.n_iter))

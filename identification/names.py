@@ -1,0 +1,107 @@
+"""The names of fittable parameters and where each one lives in a ParameterBatch.
+
+Names are ``<group>.<quantity>`` (documented in docs/identification.md):
+
+* ``H.E_pa`` … ``F.E_pa`` — elastic modulus of a symmetry group (Eqs. 3.12, 4.43,
+  5.47: RUA/LUA share ``UA``, RLA/LLA ``LA``, RUL/LUL ``UL``, RLL/LLL ``LL``,
+  RF/LF ``F``), every model; the seated model has no ``UL`` (rigid rods);
+* ``H.eta_pa_s`` … — dynamic viscosity of a group (FE models);
+* ``H.xi`` … — segment damping ratio of a group (lumped model, segment damping);
+* ``damping.alpha``, ``damping.beta``, ``damping.mode_factor_1`` … ``_13`` —
+  Rayleigh constants (Eq. 3.29, f in Hz) and per-mode factors (lumped, modal);
+* ``rods.k_a_n_m_per_rad``, ``rods.k_b_n_m_per_rad``, ``rods.c_a_n_m_s_per_rad``,
+  ``rods.c_b_n_m_s_per_rad`` — torsional values shared by both upper-leg rods
+  (seated model, Table 5.3).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from models.params import E_G_PA, N_LUMPED_MODES, ROD_FIELDS, ParameterSet
+from models.segments import SEGMENT_NAMES, SYMMETRY_GROUPS
+
+
+@dataclass(frozen=True)
+class Slot:
+    """Where a parameter goes: ``field`` of ParameterBatch and the flat column
+    indices of that field's per-system array that it sets."""
+
+    field: str
+    columns: tuple[int, ...]
+
+
+@dataclass(frozen=True)
+class Limits:
+    """Default bounds: ``physical_min`` is the thesis's limit (checked for fixed
+    values), ``search_min`` > 0 the lower end of the log-space search."""
+
+    physical_min: float
+    search_min: float
+    maximum: float
+
+
+LIMITS = {
+    "E_pa": Limits(0.01 * E_G_PA, 0.01 * E_G_PA, 10 * E_G_PA),     # Eqs. 3.35, 4.43
+    "eta_pa_s": Limits(1e2, 1e2, 1e8),                              # section 4.4.1
+    "xi": Limits(0.0, 1e-4, 10.0),                                  # Eq. 3.12: xi >= 0
+    "alpha": Limits(0.0, 1e-3, 1e2),
+    "beta": Limits(0.0, 1e-5, 1.0),
+    "mode_factor": Limits(0.0, 1e-2, 1e1),
+    "k_n_m_per_rad": Limits(0.0, 1.0, 1e5),                         # Table 5.3: 303-489
+    "c_n_m_s_per_rad": Limits(0.0, 1e-1, 1e4),                      # Table 5.3: 45-149
+}
+
+
+def kind_of(name: str) -> str:
+    """The LIMITS key of a parameter name."""
+    tail = name.split(".", 1)[1]
+    if tail.startswith("mode_factor_"):
+        return "mode_factor"
+    if name.startswith("rods."):
+        return "k_n_m_per_rad" if tail.startswith("k_") else "c_n_m_s_per_rad"
+    return tail
+
+
+def groups(model: str) -> tuple[str, ...]:
+    return tuple(g for g in SYMMETRY_GROUPS if not (model == "fe-seated" and g == "UL"))
+
+
+def _segment_columns(group: str) -> tuple[int, ...]:
+    return tuple(SEGMENT_NAMES.index(s) for s in SYMMETRY_GROUPS[group])
+
+
+def slots(model: str, start: ParameterSet) -> dict[str, Slot]:
+    """Every fittable parameter of ``model`` (given the damping kind of ``start``)."""
+    out: dict[str, Slot] = {}
+    for g in groups(model):
+        out[f"{g}.E_pa"] = Slot("elastic_modulus_pa", _segment_columns(g))
+    if model != "lumped-standing":
+        for g in groups(model):
+            out[f"{g}.eta_pa_s"] = Slot("viscosity_pa_s", _segment_columns(g))
+    if model == "fe-seated":
+        for j, f in enumerate(ROD_FIELDS):
+            out[f"rods.{f}"] = Slot("rods", (j, 5 + j))        # (2, 5) flattened
+    if model == "lumped-standing" and start.damping.kind == "segment":
+        for g in groups(model):
+            out[f"{g}.xi"] = Slot("damping_ratios", _segment_columns(g))
+    if model == "lumped-standing" and start.damping.kind == "rayleigh":
+        out["damping.alpha"] = Slot("rayleigh", (0,))
+        out["damping.beta"] = Slot("rayleigh", (1,))
+        for r in range(1, N_LUMPED_MODES + 1):
+            out[f"damping.mode_factor_{r}"] = Slot("mode_factors", (r - 1,))
+    return out
+
+
+def default_vary(model: str, start: ParameterSet) -> list[str]:
+    """E and eta of every group (FE); E and the damping (lumped: segment ratios,
+    or Rayleigh alpha and beta with the mode factors held)."""
+    names = list(slots(model, start))
+    keep = ("E_pa", "eta_pa_s", "xi", "alpha", "beta")
+    return [n for n in names if n.split(".", 1)[1] in keep]
+
+
+def value_in(start_arrays: dict[str, np.ndarray], slot: Slot) -> float:
+    """The start value of a parameter (its first member's value)."""
+    return float(start_arrays[slot.field].reshape(-1)[slot.columns[0]])

@@ -1,0 +1,131 @@
+"""Every rejection of subjects and parameter sets names the field, value and expectation."""
+import copy
+import json
+
+import pytest
+
+from models import reference
+from models.errors import ModelInputError
+from models.params import ParameterSet
+from models.subject import Subject
+
+US = reference.subject("us50m").to_dict()
+
+
+def _subject(**changes):
+    d = dict(US)
+    d.update(changes)
+    return Subject.from_dict(d)
+
+
+def test_reference_subjects_load():
+    assert reference.subject("us50m").mass_kg == 74.9
+    assert reference.subject("in-avg-m").mass_kg == 58.2
+    assert reference.subject("in-avg-m").standing_height_cm == 170.28
+
+
+@pytest.mark.parametrize("field,value", [("chest_depth_cm", 0.0), ("foot_length_cm", -3.0),
+                                         ("head_breadth_cm", float("nan")), ("mass_kg", 0.0)])
+def test_non_positive_rejected(field, value):
+    with pytest.raises(ModelInputError, match=rf"Subject\.{field} must be a positive finite number, got {value}"):
+        _subject(**{field: value})
+
+
+def test_non_number_rejected():
+    with pytest.raises(ModelInputError, match=r"Subject\.knee_height_cm must be a number, got 'tall'"):
+        _subject(knee_height_cm="tall")
+
+
+def test_shoulder_above_standing_height():
+    with pytest.raises(ModelInputError) as e:
+        _subject(shoulder_height_cm=171.0)
+    assert str(e.value) == ("Subject.shoulder_height_cm must be below standing_height_cm (168.67), got 171.0")
+    assert e.value.field == "shoulder_height_cm"
+
+
+@pytest.mark.parametrize("changes,segment,field", [
+    ({"head_length_cm": 23.0}, "neck", "head_length_cm"),
+    ({"knee_height_cm": 109.0}, "upper leg", "knee_height_cm"),
+    ({"ankle_height_cm": 54.0}, "lower leg", "ankle_height_cm"),
+])
+def test_negative_derived_semi_axes(changes, segment, field):
+    with pytest.raises(ModelInputError, match=rf"the {segment} semi-axis c = .* must be positive, got -") as e:
+        _subject(**changes)
+    assert e.value.field == field
+
+
+@pytest.mark.parametrize("mass", [12.0, 400.0])
+def test_implausible_mass(mass):
+    with pytest.raises(ModelInputError, match=rf"Subject\.mass_kg must be within the plausible adult range 30\.\.250 kg, got {mass}"):
+        _subject(mass_kg=mass)
+
+
+def test_unknown_and_missing_fields():
+    with pytest.raises(ModelInputError, match="unknown field.*shoe_size_cm"):
+        Subject.from_dict({**US, "shoe_size_cm": 28})
+    d = dict(US); del d["calf_circumference_cm"]
+    with pytest.raises(ModelInputError, match="missing field.*calf_circumference_cm"):
+        Subject.from_dict(d)
+
+
+def test_unknown_reference_names():
+    with pytest.raises(ModelInputError, match="subject must be one of in-avg-m, us50m"):
+        reference.subject("nobody")
+    with pytest.raises(ModelInputError, match="params must be one of .*thesis-4.3"):
+        reference.parameter_set("thesis-9.9")
+
+
+@pytest.mark.parametrize("name", ["thesis-3.2", "thesis-3.4", "thesis-3.7", "thesis-3.10", "thesis-4.3", "thesis-5.4"])
+def test_parameter_sets_round_trip(name):
+    p = reference.parameter_set(name)
+    assert p.provenance.startswith("Gupta (2019) thesis, Table")
+    again = ParameterSet.from_json(json.loads(json.dumps(p.to_json())))
+    assert again == p
+
+
+def test_thesis_4_3_viscosity_reading():
+    p = reference.parameter_set("thesis-4.3")
+    assert p.viscosity_pa_s["H"] == pytest.approx(3.588e5)
+    assert all(1e2 <= v <= 1e8 for v in p.viscosity_pa_s.values())
+
+
+def test_thesis_3_10_mode_factor():
+    assert dict(reference.parameter_set("thesis-3.10").damping.mode_factors) == {4: 0.5}
+
+
+def _fe():
+    return copy.deepcopy(reference.parameter_set("thesis-4.3").to_json())
+
+
+@pytest.mark.parametrize("mutate,message", [
+    (lambda d: d["segments"]["H"].update(E_pa=-1.0), r"segments\.H\.E_pa must be > 0, got -1\.0"),
+    (lambda d: d["segments"]["CT"].update(eta_pa_s=float("inf")), r"segments\.CT\.eta_pa_s must be a finite number, got inf"),
+    (lambda d: d["segments"].pop("LF"), r"segments: missing key\(s\) LF"),
+    (lambda d: d["segments"]["H"].update(G_pa=1.0), r"segments\.H: unknown key\(s\) G_pa"),
+    (lambda d: d.update(model="fe-lying"), r"parameter set\.model must be one of lumped-standing, fe-standing, fe-seated, got 'fe-lying'"),
+])
+def test_fe_parameter_set_rejections(mutate, message):
+    d = _fe()
+    mutate(d)
+    with pytest.raises(ModelInputError, match=message):
+        ParameterSet.from_json(d)
+
+
+@pytest.mark.parametrize("damping,message", [
+    ({"kind": "viscous"}, r"damping\.kind must be 'segment' or 'rayleigh', got 'viscous'"),
+    ({"kind": "rayleigh", "alpha": -1, "beta": 0.0}, r"damping\.alpha must be >= 0, got -1"),
+    ({"kind": "rayleigh", "alpha": 1, "beta": 0.0, "mode_factors": {"14": 0.5}}, r"mode numbers 1\.\.13, got '14'"),
+    ({"kind": "segment", "ratios": {"H": 0.1}}, r"damping\.ratios: missing key"),
+])
+def test_lumped_damping_rejections(damping, message):
+    d = reference.parameter_set("thesis-3.7").to_json()
+    d["damping"] = damping
+    with pytest.raises(ModelInputError, match=message):
+        ParameterSet.from_json(d)
+
+
+def test_seated_rods_required():
+    d = reference.parameter_set("thesis-5.4").to_json()
+    del d["rods"]["LUL"]
+    with pytest.raises(ModelInputError, match=r"rods: missing key\(s\) LUL"):
+        ParameterSet.from_json(d)

@@ -1,0 +1,105 @@
+"""The fast kernel against the dense oracle, limits, symmetry, batching."""
+import numpy as np
+import pytest
+
+from models import reference
+from models.batch import ParameterBatch
+from models.model import VibratoryModel
+from models.params import E_G_PA
+
+F = np.concatenate([[0.0, 1e-3], np.linspace(0.5, 40.0, 80)])
+US50M = reference.subject("us50m")
+
+
+def _random_batch(model: str, rng: np.random.Generator, size: int = 6, damping: str = "segment"):
+    E = E_G_PA * 10 ** rng.uniform(-2, 1, (size, 15))
+    if model == "lumped-standing":
+        if damping == "segment":
+            return ParameterBatch(model, E, damping_ratios=rng.uniform(0.0, 2.0, (size, 15)))
+        return ParameterBatch(model, E, rayleigh=np.c_[rng.uniform(0.5, 5, size), rng.uniform(0.001, 0.05, size)],
+                              mode_factors=rng.uniform(0.3, 1.5, (size, 13)))
+    eta = 10 ** rng.uniform(2, 6, (size, 15))
+    rods = None
+    if model == "fe-seated":
+        rods = np.concatenate([rng.uniform(50, 1000, (size, 2, 4)), np.full((size, 2, 1), np.nan)], axis=2)
+        k = min(3, size)
+        rods[:k, :, 4] = rng.uniform(0.05, 0.5, (k, 2))
+    return ParameterBatch(model, E, viscosity_pa_s=eta, rods=rods)
+
+
+CASES = [("lumped-standing", "segment"), ("lumped-standing", "rayleigh"),
+         ("fe-standing", None), ("fe-seated", None)]
+
+
+@pytest.mark.parametrize("model,damping", CASES)
+def test_fast_equals_dense(model, damping):
+    rng = np.random.default_rng(20261212)
+    batch = _random_batch(model, rng, damping=damping or "segment")
+    m = VibratoryModel.of(model, US50M)
+    fast = m.nodal_response(batch, F)
+    dense = m.nodal_response(batch, F, method="dense")
+    assert np.max(np.abs(fast - dense) / np.abs(dense)) < 1e-10
+    for out in ("nams", "tr"):
+        a = m.response(batch, F, out)
+        b = m.response(batch, F, out, method="dense")
+        assert np.max(np.abs(a - b) / np.abs(b)) < 1e-10
+
+
+@pytest.mark.parametrize("model,params", [("lumped-standing", "thesis-3.2"), ("lumped-standing", "thesis-3.10"),
+                                          ("fe-standing", "thesis-4.3"), ("fe-seated", "thesis-5.4")])
+def test_low_frequency_limit(model, params):
+    m = VibratoryModel.of(model, US50M)
+    p = reference.parameter_set(params)
+    f = np.array([0.0, 1e-4])
+    assert np.allclose(m.response(p, f, "nams"), 1.0, atol=1e-6)
+    for node in m.topology.node_names:
+        assert np.allclose(m.response(p, f, "tr", node), 1.0, atol=1e-6)
+    assert np.allclose(m.response(p, f, "am"), US50M.mass_kg, rtol=1e-6)
+    assert abs(m.response(p, f, "dpmi")[0]) == 0.0
+
+
+@pytest.mark.parametrize("model,params,pairs", [
+    ("lumped-standing", "thesis-3.4", [("RUA", "LUA"), ("RLA", "LLA"), ("RUL", "LUL"), ("RLL", "LLL")]),
+    ("fe-standing", "thesis-4.3", [("5", "6"), ("7", "8"), ("11", "12"), ("13", "14")]),
+    ("fe-seated", "thesis-5.4", [("5", "6"), ("7", "8"), ("11", "12"), ("13", "14")]),
+])
+def test_left_right_symmetry(model, params, pairs):
+    m = VibratoryModel.of(model, US50M)
+    p = reference.parameter_set(params)
+    for right, left in pairs:
+        assert np.allclose(m.response(p, F, "tr", right), m.response(p, F, "tr", left), rtol=1e-12, atol=0)
+
+
+def test_batch_rows_equal_single_evaluations():
+    rng = np.random.default_rng(7)
+    batch = _random_batch("fe-standing", rng, size=4)
+    m = VibratoryModel.of("fe-standing", US50M)
+    whole = m.response(batch, F, "nams")
+    for i in range(4):
+        one = ParameterBatch("fe-standing", batch.elastic_modulus_pa[i:i + 1], viscosity_pa_s=batch.viscosity_pa_s[i:i + 1])
+        assert np.array_equal(m.response(one, F, "nams")[0], whole[i])
+
+
+def test_outputs_are_consistent():
+    m = VibratoryModel.of("fe-standing", US50M)
+    p = reference.parameter_set("thesis-4.3")
+    nams, am, dpmi = m.responses(p, F, [("nams", None), ("am", None), ("dpmi", None)])
+    assert np.allclose(am, nams * 74.9, rtol=1e-14)
+    assert np.allclose(dpmi, 1j * 2 * np.pi * F * am, rtol=1e-14)
+
+
+def test_seated_upper_body_decouples_from_legs():
+    # With node 10 prescribed, leg parameters cannot change the head transmissibility.
+    m = VibratoryModel.of("fe-seated", US50M)
+    rng = np.random.default_rng(3)
+    b = _random_batch("fe-seated", rng, size=2)
+    E = b.elastic_modulus_pa.copy()
+    E[1] = E[0]
+    legs = [11, 12, 13, 14]          # RLL, LLL, RF, LF
+    E[1, legs] *= 3.0
+    eta = b.viscosity_pa_s.copy(); eta[1] = eta[0]
+    rods = b.rods.copy(); rods[1] = rods[0] * 2
+    batch = ParameterBatch("fe-seated", E, viscosity_pa_s=eta, rods=rods)
+    tr = m.response(batch, F, "tr", "1")
+    assert np.allclose(tr[0], tr[1], rtol=1e-13)
+    assert not np.allclose(m.response(batch, F, "tr", "13")[0], m.response(batch, F, "tr", "13")[1])

@@ -1,0 +1,37 @@
+"""models/ imports nothing from identification/ or app/; identification/ nothing from app/."""
+import ast
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+FORBIDDEN = {"models": ("identification", "app"), "identification": ("app",)}
+
+
+def _imports(path: Path):
+    tree = ast.parse(path.read_text(), filename=str(path))
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Import):
+            for a in node.names:
+                yield a.name
+        elif isinstance(node, ast.ImportFrom) and node.level == 0 and node.module:
+            yield node.module
+
+
+@pytest.mark.parametrize("package", sorted(FORBIDDEN))
+def test_dependency_direction(package):
+    files = sorted((ROOT / package).rglob("*.py"))
+    assert files, f"no python files under {package}/"
+    bad = [(str(f.relative_to(ROOT)), name) for f in files for name in _imports(f)
+           if name.split(".")[0] in FORBIDDEN[package]]
+    assert bad == []
+
+
+def test_models_use_numpy_and_scipy_only():
+    allowed = {"numpy", "scipy", "models", "datasets"}
+    import sys
+    stdlib = set(sys.stdlib_module_names)
+    files = sorted((ROOT / "models").rglob("*.py"))
+    bad = [(str(f.relative_to(ROOT)), n) for f in files for n in _imports(f)
+           if n.split(".")[0] not in allowed | stdlib | {"__future__"}]
+    assert bad == []

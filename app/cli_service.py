@@ -1,0 +1,69 @@
+"""``humanvib serve`` and ``humanvib users create NAME``."""
+from __future__ import annotations
+
+import sys
+
+from sqlalchemy import func, select
+
+from .db import User, create_schema, sessions
+from .security import create_user
+from .settings import Settings
+
+
+def _session_factory(settings: Settings):
+    Session = sessions(settings.resolved_database_url)
+    create_schema(Session.kw["bind"])
+    return Session
+
+
+def _serve(args) -> int:
+    import uvicorn
+
+    from .main import create_app
+
+    settings = Settings.from_env()
+    if args.port is not None:
+        settings = settings.model_copy(update={"port": args.port})
+    Session = _session_factory(settings)
+    with Session() as s:
+        if s.scalar(select(func.count()).select_from(User)) == 0:
+            _, key = create_user(s, "admin", is_admin=True)
+            print(f"Created user 'admin'. Its API key, shown only this once:\n\n    {key}\n", flush=True)
+    print(f"humanvib: database {_redacted(settings.resolved_database_url)}; "
+          f"serving on http://{settings.host}:{settings.port}", flush=True)
+    uvicorn.run(create_app(settings), host=settings.host, port=settings.port,
+                log_level=args.log_level, timeout_graceful_shutdown=10)
+    return 0
+
+
+def _redacted(url: str) -> str:
+    if "@" in url and "://" in url:
+        scheme, rest = url.split("://", 1)
+        return f"{scheme}://***@{rest.split('@', 1)[1]}"
+    return url
+
+
+def _users_create(args) -> int:
+    Session = _session_factory(Settings.from_env())
+    with Session() as s:
+        _, key = create_user(s, args.name, is_admin=args.admin)
+    print(key)
+    print(f"Created user {args.name!r}; the key above is shown only this once.", file=sys.stderr)
+    return 0
+
+
+def register(sub) -> None:
+    p = sub.add_parser("serve", help="run the HTTP service with a local Dask cluster (make serve)",
+                       description="Serve the API on HUMANVIB_HOST:HUMANVIB_PORT (127.0.0.1:8000). "
+                       "The database is HUMANVIB_DATABASE_URL, else SQLite in HUMANVIB_DATA_DIR (./data); "
+                       "jobs run on HUMANVIB_DASK_ADDRESS, else a local cluster of 2 worker processes.")
+    p.add_argument("--port", type=int, default=None, help="override HUMANVIB_PORT")
+    p.add_argument("--log-level", default="info", choices=["critical", "error", "warning", "info", "debug"])
+    p.set_defaults(func=_serve)
+
+    users = sub.add_parser("users", help="manage API users")
+    users_sub = users.add_subparsers(dest="users_command", required=True)
+    c = users_sub.add_parser("create", help="create a user and print its new API key")
+    c.add_argument("name")
+    c.add_argument("--admin", action="store_true")
+    c.set_defaults(func=_users_create)

@@ -1,0 +1,86 @@
+"""Service computations on plain JSON data: FRFs, modes, FRF batches.
+
+Shared by the request handlers and the Dask job functions, so everything here
+takes and returns JSON-able values. Subjects and parameter sets arrive already
+resolved to core objects; names never become file paths (see ``resolve``).
+"""
+from __future__ import annotations
+
+import io
+
+import numpy as np
+
+from models.model import DEFAULT_NODE, VibratoryModel
+from models.params import ParameterSet
+from models.subject import Subject
+
+from .frf_format import COLUMNS, frf_columns, frf_plot_png
+
+YLABEL = {"nams": "NAMS", "am": "apparent mass (kg)", "dpmi": "DPMI (N s/m)", "tr": "TR"}
+
+
+def grid_hz(start_hz: float, stop_hz: float, step_hz: float) -> np.ndarray:
+    """start, start+step, ... up to stop inclusive (within rounding)."""
+    n = int(np.floor((stop_hz - start_hz) / step_hz + 1e-9)) + 1
+    return start_hz + step_hz * np.arange(n)
+
+
+def grid_size(start_hz: float, stop_hz: float, step_hz: float) -> int:
+    return int(np.floor((stop_hz - start_hz) / step_hz + 1e-9)) + 1
+
+
+def frf(model_name: str, subject: Subject, params: ParameterSet, frequency_hz,
+        outputs: list[tuple[str, str | None]]) -> dict:
+    """{"model", "frequency_hz", "outputs": [{"quantity", "node", <COLUMNS>...}]}; one solve."""
+    model = VibratoryModel.of(model_name, subject)
+    f = np.asarray(frequency_hz, float)
+    values = model.responses(params, f, outputs)
+    out = []
+    for (quantity, node), v in zip(outputs, values):
+        if quantity == "tr" and node is None:
+            node = DEFAULT_NODE[model_name]
+        out.append({"quantity": quantity, "node": node if quantity == "tr" else None,
+                    **frf_columns(f, v)})
+    return {"model": model_name, "subject": subject.name, "parameter_set": params.name,
+            "frequency_hz": f.tolist(), "outputs": out}
+
+
+def _label(o: dict) -> str:
+    return o["quantity"] if o["node"] is None else f"{o['quantity']}@{o['node']}"
+
+
+def frf_csv(result: dict) -> str:
+    """One output: the CLI's columns; several: frequency_hz then <label>_<column>."""
+    outs = result["outputs"]
+    value_cols = COLUMNS[1:]
+    if len(outs) == 1:
+        header = list(COLUMNS)
+        series = [outs[0][c] for c in value_cols]
+    else:
+        header = ["frequency_hz"] + [f"{_label(o)}_{c}" for o in outs for c in value_cols]
+        series = [o[c] for o in outs for c in value_cols]
+    buf = io.StringIO()
+    buf.write(",".join(header) + "\n")
+    for i, fi in enumerate(result["frequency_hz"]):
+        buf.write(",".join(repr(float(v)) for v in [fi, *(s[i] for s in series)]) + "\n")
+    return buf.getvalue()
+
+
+def frf_png(result: dict) -> bytes:
+    """The first output's modulus and phase (the plot endpoint asks for one output)."""
+    o = result["outputs"][0]
+    values = np.asarray(o["real"]) + 1j * np.asarray(o["imag"])
+    node = f" node {o['node']}" if o["node"] else ""
+    title = f"{o['quantity'].upper()}{node}: {result['model']}, {result['subject']}, {result['parameter_set']}"
+    return frf_plot_png(result["frequency_hz"], values, title=title, ylabel=YLABEL[o["quantity"]])
+
+
+def modes(model_name: str, subject: Subject, params: ParameterSet) -> dict:
+    model = VibratoryModel.of(model_name, subject)
+    m = model.modes(params)
+    shapes = m.shapes[0]
+    peak = np.abs(shapes).max(axis=0)
+    shapes = shapes / np.where(peak > 0, peak, 1.0)          # unit largest nodal amplitude
+    return {"model": model_name, "natural_frequencies_hz": m.natural_frequencies_hz[0].tolist(),
+            "damping_ratios": None if m.damping_ratios is None else m.damping_ratios[0].tolist(),
+            "node_names": list(m.node_names), "mode_shapes": shapes.T.tolist()}

@@ -1,0 +1,72 @@
+"""The FastAPI application: ``create_app(settings)``; ``uvicorn app.main:app`` reads the environment."""
+from __future__ import annotations
+
+import logging
+import traceback
+from contextlib import asynccontextmanager
+
+from anyio import to_thread
+from fastapi import FastAPI, Request, status
+from fastapi.responses import JSONResponse
+
+from models.errors import ModelInputError
+
+from .db import create_schema, sessions
+from .engine import JobEngine
+from .limits import BodySizeLimit
+from .routers import curves, frf, health, jobs, parameter_sets, subjects
+from .settings import Settings
+
+log = logging.getLogger("humanvib")
+
+DESCRIPTION = """Subject-specific vibratory models of the human body: frequency responses,
+modes, measured curves and calibration jobs. Authenticate with the `X-API-Key` header."""
+
+
+def create_app(settings: Settings | None = None, *, start_engine: bool = True) -> FastAPI:
+    settings = settings or Settings.from_env()
+    Session = sessions(settings.resolved_database_url)
+    engine = JobEngine(settings)
+
+    @asynccontextmanager
+    async def lifespan(app: FastAPI):
+        create_schema(Session.kw["bind"])
+        if start_engine:
+            # Dask's synchronous client runs its own loop; start it off uvicorn's loop.
+            await to_thread.run_sync(engine.start)
+        try:
+            yield
+        finally:
+            await to_thread.run_sync(engine.close)
+
+    app = FastAPI(title="humanvib", version="0.1.0", description=DESCRIPTION, lifespan=lifespan)
+    app.state.settings, app.state.sessions, app.state.engine = settings, Session, engine
+    app.add_middleware(BodySizeLimit, limit_bytes=settings.max_upload_bytes)
+
+    @app.exception_handler(ModelInputError)
+    async def model_input_error(request: Request, exc: ModelInputError):
+        return JSONResponse({"detail": str(exc)}, status_code=status.HTTP_422_UNPROCESSABLE_CONTENT)
+
+    @app.exception_handler(Exception)
+    async def internal_error(request: Request, exc: Exception):
+        log.error("unhandled error on %s %s\n%s", request.method, request.url.path,
+                  "".join(traceback.format_exception(exc)))
+        detail = f"internal error: {type(exc).__name__}: {exc}" if settings.debug else "internal error"
+        return JSONResponse({"detail": detail}, status_code=500)
+
+    for module in (health, subjects, frf, curves, jobs, parameter_sets):
+        app.include_router(module.router)
+    try:
+        from .routers import rides
+    except ImportError as exc:                         # app/rides.py not there yet
+        log.info("rides endpoint disabled: %s", exc)
+    else:
+        app.include_router(rides.router)
+    return app
+
+
+def __getattr__(name: str):
+    # `uvicorn app.main:app` builds the app lazily from the environment.
+    if name == "app":
+        return create_app()
+    raise AttributeError(name)

@@ -1,0 +1,53 @@
+"""Turn the references of a request into core objects, for one user.
+
+Reference names are looked up in the shipped lists only, never passed on as file
+paths; stored ids are looked up with the owner in the query, so another user's id
+is indistinguishable from a missing one (404).
+"""
+from __future__ import annotations
+
+from fastapi import HTTPException, status
+from pydantic import BaseModel
+from sqlalchemy import select
+from sqlalchemy.orm import Session
+
+from models import reference
+from models.params import ParameterSet
+from models.subject import Subject
+
+from .db import Curve, StoredParameterSet, User
+
+
+def not_found(what: str, ident: str) -> HTTPException:
+    return HTTPException(status.HTTP_404_NOT_FOUND, f"{what} {ident!r} not found")
+
+
+def subject(ref) -> Subject:
+    if isinstance(ref, BaseModel):
+        return Subject.from_dict(ref.model_dump())
+    if ref not in reference.subject_names():
+        raise not_found("reference subject", ref)
+    return reference.subject(ref)
+
+
+def stored_parameter_set(session: Session, user: User, ident: str) -> StoredParameterSet:
+    row = session.scalar(select(StoredParameterSet).where(
+        StoredParameterSet.id == ident, StoredParameterSet.owner_id == user.id))
+    if row is None:
+        raise not_found("parameter set", ident)
+    return row
+
+
+def parameter_set(session: Session, user: User, ref) -> ParameterSet:
+    if isinstance(ref, dict):
+        return ParameterSet.from_json(ref)
+    if ref in reference.parameter_set_names():
+        return reference.parameter_set(ref)
+    return ParameterSet.from_json(stored_parameter_set(session, user, ref).data)
+
+
+def curve(session: Session, user: User, ident: str) -> Curve:
+    row = session.scalar(select(Curve).where(Curve.id == ident, Curve.owner_id == user.id))
+    if row is None:
+        raise not_found("curve", ident)
+    return row

@@ -1,0 +1,118 @@
+"""Measured curves, owned by their uploader."""
+from __future__ import annotations
+
+import tempfile
+from pathlib import Path
+from typing import Annotated
+
+import numpy as np
+from fastapi import APIRouter, HTTPException, Query, Request, status
+from fastapi.exceptions import RequestValidationError
+from pydantic import ValidationError
+from sqlalchemy import select
+
+from identification.curves import Curve
+from models.errors import ModelInputError
+
+from .. import db, resolve
+from ..db import aware
+from ..deps import CurrentUser, SessionDep, SettingsDep
+from ..schemas.common import ERRORS, NOT_FOUND, Label, Node, Quantity
+from ..schemas.curves import CurveDetailOut, CurveIn, CurveOut
+
+router = APIRouter(prefix="/v1/curves", tags=["curves"], responses=ERRORS)
+
+CSV_EXAMPLE = "frequency_hz,modulus,phase_deg\n1,1.0,0\n2,1.1,-5\n3,1.3,-12\n4,1.6,-25\n5,1.4,-60\n"
+UPLOAD_BODY = {"requestBody": {"required": True, "content": {
+    "application/json": {"schema": {"$ref": "#/components/schemas/CurveIn"}},
+    "text/csv": {"schema": {"type": "string"}, "example": CSV_EXAMPLE}}}}
+
+
+def _curve_from_csv(text: str, quantity: str, node: str | None, phase_unit: str) -> Curve:
+    # The core reads files; give it one of ours (never a user-supplied path) and keep our
+    # temporary path out of its messages.
+    with tempfile.TemporaryDirectory(prefix="humanvib-upload-") as tmp:
+        path = Path(tmp) / "upload.csv"
+        path.write_text(text)
+        try:
+            return Curve.from_csv(path, quantity=quantity, node=node, phase_unit=phase_unit)
+        except ModelInputError as exc:
+            raise ModelInputError(str(exc).replace(str(path), "upload"), field=exc.field) from None
+
+
+def _curve_from_json(body: CurveIn) -> Curve:
+    if body.real is not None:
+        value = np.asarray(body.real) + 1j * np.asarray(body.imag)
+    else:
+        if len(body.modulus) != len(body.phase_deg):
+            raise ModelInputError(f"Curve: modulus and phase_deg must have one length, got "
+                                  f"{len(body.modulus)}, {len(body.phase_deg)}", field="phase_deg")
+        value = np.asarray(body.modulus) * np.exp(1j * np.deg2rad(body.phase_deg))
+    if body.real is not None and len(body.real) != len(body.imag):
+        raise ModelInputError(f"Curve: real and imag must have one length, got "
+                              f"{len(body.real)}, {len(body.imag)}", field="imag")
+    return Curve(body.quantity, np.asarray(body.frequency_hz), value,
+                 None if body.weight is None else np.asarray(body.weight), body.node, body.name)
+
+
+def _out(row: db.Curve) -> dict:
+    return {"id": row.id, "url": f"/v1/curves/{row.id}", "name": row.name, "quantity": row.quantity,
+            "node": row.node, "n_points": row.n_points, "created_at": aware(row.created_at)}
+
+
+@router.post("", status_code=status.HTTP_201_CREATED, response_model=CurveOut, openapi_extra=UPLOAD_BODY,
+             responses={413: {"description": "Upload too large"},
+                        415: {"description": "Neither application/json nor text/csv"}})
+async def upload_curve(
+        request: Request, session: SessionDep, user: CurrentUser, settings: SettingsDep,
+        quantity: Annotated[Quantity, Query(description="CSV uploads: the measured quantity")] = "nams",
+        node: Annotated[Node | None, Query(description="CSV uploads: the tr node")] = None,
+        phase_unit: Annotated[str, Query(pattern="^(deg|rad)$", description="CSV 'phase' column unit")] = "deg",
+        name: Annotated[Label, Query(description="CSV uploads: a label")] = ""):
+    content_type = request.headers.get("content-type", "").split(";")[0].strip().lower()
+    raw = await request.body()
+    if content_type == "text/csv":
+        try:
+            text = raw.decode("utf-8")
+        except UnicodeDecodeError:
+            raise HTTPException(status.HTTP_422_UNPROCESSABLE_CONTENT, "the CSV upload is not UTF-8 text") from None
+        if node is not None and quantity != "tr":
+            raise ModelInputError(f"Curve.node is only for quantity 'tr', got node {node!r} for {quantity!r}",
+                                  field="node")
+        curve = _curve_from_csv(text, quantity, node, phase_unit)
+        curve_name = name
+    elif content_type == "application/json":
+        try:
+            body = CurveIn.model_validate_json(raw)
+        except ValidationError as exc:
+            raise RequestValidationError(exc.errors(include_url=False)) from None
+        curve, curve_name = _curve_from_json(body), body.name
+    else:
+        raise HTTPException(status.HTTP_415_UNSUPPORTED_MEDIA_TYPE,
+                            f"send the curve as application/json or text/csv, not {content_type or 'no content type'!r}")
+    if len(curve.frequency_hz) > settings.max_frequencies:
+        raise HTTPException(status.HTTP_422_UNPROCESSABLE_CONTENT,
+                            f"the curve has {len(curve.frequency_hz)} points; at most "
+                            f"{settings.max_frequencies} are allowed")
+    row = db.Curve(owner_id=user.id, name=curve_name, quantity=curve.quantity, node=curve.node,
+                   n_points=len(curve.frequency_hz),
+                   data={"frequency_hz": curve.frequency_hz.tolist(), "real": curve.value.real.tolist(),
+                         "imag": curve.value.imag.tolist(), "weight": curve.weight.tolist()})
+    session.add(row)
+    session.commit()
+    return _out(row)
+
+
+@router.get("", response_model=list[CurveOut])
+def list_curves(session: SessionDep, user: CurrentUser) -> list[dict]:
+    rows = session.scalars(select(db.Curve).where(db.Curve.owner_id == user.id)
+                           .order_by(db.Curve.created_at)).all()
+    return [_out(r) for r in rows]
+
+
+@router.get("/{curve_id}", response_model=CurveDetailOut, responses=NOT_FOUND)
+def get_curve(curve_id: str, session: SessionDep, user: CurrentUser) -> dict:
+    row = resolve.curve(session, user, curve_id)
+    value = np.asarray(row.data["real"]) + 1j * np.asarray(row.data["imag"])
+    return {**_out(row), **row.data, "modulus": np.abs(value).tolist(),
+            "phase_deg": np.degrees(np.angle(value)).tolist()}

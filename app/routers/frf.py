@@ -1,0 +1,93 @@
+"""Frequency responses and modes, computed in the request."""
+from __future__ import annotations
+
+from typing import Annotated
+
+from fastapi import APIRouter, Header, HTTPException, status
+from fastapi.responses import Response
+from sqlalchemy.orm import Session
+
+from models.errors import ModelInputError
+
+from .. import compute, resolve
+from ..db import User
+from ..deps import CurrentUser, EngineDep, SessionDep, SettingsDep
+from ..schemas.common import ERRORS, NOT_FOUND
+from ..schemas.frf import FrfBatchIn, FrfIn, FrfOut, ModesIn, ModesOut
+from ..schemas.jobs import JobOut
+from ..submission import create_job
+from .jobs import ACCEPTED, accepted
+from ..settings import Settings
+
+router = APIRouter(prefix="/v1", tags=["frf"], responses={**ERRORS, **NOT_FOUND})
+
+
+def frequencies(body: FrfIn, settings: Settings) -> list[float]:
+    if body.grid is not None:
+        g = body.grid
+        n = compute.grid_size(g.start_hz, g.stop_hz, g.step_hz)
+        values = None
+    else:
+        values = body.frequency_hz
+        n = len(values)
+    if n > settings.max_frequencies:
+        raise HTTPException(status.HTTP_422_UNPROCESSABLE_CONTENT,
+                            f"the request has {n} frequencies; at most {settings.max_frequencies} are allowed")
+    return values if values is not None else compute.grid_hz(g.start_hz, g.stop_hz, g.step_hz).tolist()
+
+
+def run_frf(body: FrfIn, session: Session, user: User, settings: Settings) -> dict:
+    f = frequencies(body, settings)
+    params = resolve.parameter_set(session, user, body.parameter_set)
+    result = compute.frf(body.model, resolve.subject(body.subject), params, f,
+                         [(o.quantity, o.node) for o in body.outputs])
+    if isinstance(body.parameter_set, str):
+        result["parameter_set"] = body.parameter_set
+    result["parameter_set"] = result["parameter_set"] or "inline"
+    return result
+
+
+CSV = {"text/csv": {"schema": {"type": "string"}}}
+
+
+@router.post("/frf", response_model=FrfOut,
+             responses={200: {"content": CSV, "description": "JSON, or CSV with `Accept: text/csv`"}})
+def frf(body: FrfIn, session: SessionDep, user: CurrentUser, settings: SettingsDep,
+        accept: Annotated[str | None, Header()] = None):
+    result = run_frf(body, session, user, settings)
+    if accept and "text/csv" in accept:
+        return Response(compute.frf_csv(result), media_type="text/csv")
+    return result
+
+
+@router.post("/frf/plot", response_class=Response,
+             responses={200: {"content": {"image/png": {"schema": {"type": "string", "format": "binary"}}},
+                              "description": "Modulus and phase of the first output"}})
+def frf_plot(body: FrfIn, session: SessionDep, user: CurrentUser, settings: SettingsDep) -> Response:
+    return Response(compute.frf_png(run_frf(body, session, user, settings)), media_type="image/png")
+
+
+@router.post("/modes", response_model=ModesOut)
+def modes(body: ModesIn, session: SessionDep, user: CurrentUser) -> dict:
+    params = resolve.parameter_set(session, user, body.parameter_set)
+    return compute.modes(body.model, resolve.subject(body.subject), params)
+
+
+@router.post("/frf/batch", status_code=status.HTTP_202_ACCEPTED, response_model=JobOut,
+             responses=ACCEPTED)
+def frf_batch(body: FrfBatchIn, session: SessionDep, user: CurrentUser, settings: SettingsDep,
+              engine: EngineDep):
+    """Many FRFs as one job (kind ``frf-batch``); the result holds one FRF per item."""
+    items = []
+    for i, item in enumerate(body.items):
+        params = resolve.parameter_set(session, user, item.parameter_set)
+        subject = resolve.subject(item.subject)
+        if params.model != item.model:                          # the core's words, 422 now not later
+            raise ModelInputError(f"parameter set is for model {params.model!r}, not {item.model!r}",
+                                  field="params")
+        items.append({"model": item.model, "subject": subject.to_dict(), "parameter_set": params.to_json(),
+                      "frequency_hz": frequencies(item, settings),
+                      "outputs": [[o.quantity, o.node] for o in item.outputs]})
+    job = create_job(session, engine, settings, user, "frf-batch", body.model_dump(mode="json"),
+                     {"items": items})
+    return accepted(job)

@@ -1,0 +1,86 @@
+"""Calibration jobs and the job records of every kind."""
+from __future__ import annotations
+
+from fastapi import APIRouter, HTTPException, status
+from fastapi.responses import JSONResponse
+from sqlalchemy import select, update
+
+from .. import resolve
+from ..db import ACTIVE_STATES, Job, utcnow
+from ..deps import CurrentUser, EngineDep, SessionDep, SettingsDep
+from ..schemas.common import ERRORS, NOT_FOUND, ErrorOut
+from ..schemas.jobs import CalibrationIn, JobDetailOut, JobOut
+from ..submission import create_job, job_detail, job_out
+
+router = APIRouter(prefix="/v1/jobs", tags=["jobs"], responses=ERRORS)
+
+ACCEPTED = {202: {"description": "Accepted: the job is queued; poll its url",
+                  "headers": {"Location": {"schema": {"type": "string"}}}},
+            429: {"model": ErrorOut, "description": "Too many queued or running jobs for this user"}}
+
+
+def accepted(job: Job) -> JSONResponse:
+    body = JobOut(**job_out(job)).model_dump(mode="json")
+    return JSONResponse(body, status_code=status.HTTP_202_ACCEPTED, headers={"Location": body["url"]})
+
+
+def _get(session, user, job_id: str) -> Job:
+    job = session.scalar(select(Job).where(Job.id == job_id, Job.owner_id == user.id))
+    if job is None:
+        raise resolve.not_found("job", job_id)
+    return job
+
+
+@router.post("", status_code=status.HTTP_202_ACCEPTED, response_model=JobOut,
+             responses={**ACCEPTED, **NOT_FOUND})
+def submit_calibration(body: CalibrationIn, session: SessionDep, user: CurrentUser,
+                       engine: EngineDep, settings: SettingsDep):
+    if body.max_evaluations is not None and body.max_evaluations > settings.max_evaluations:
+        raise HTTPException(status.HTTP_422_UNPROCESSABLE_CONTENT,
+                            f"max_evaluations is {body.max_evaluations}; at most "
+                            f"{settings.max_evaluations} are allowed")
+    if body.curve_weights is not None and len(body.curve_weights) != len(body.curve_ids):
+        raise HTTPException(status.HTTP_422_UNPROCESSABLE_CONTENT,
+                            f"curve_weights has {len(body.curve_weights)} values for "
+                            f"{len(body.curve_ids)} curves")
+    subject = resolve.subject(body.subject)
+    curves = []
+    for cid in body.curve_ids:
+        row = resolve.curve(session, user, cid)
+        curves.append({"quantity": row.quantity, "node": row.node, "name": row.name or row.id, **row.data})
+    start = None if body.start is None else resolve.parameter_set(session, user, body.start).to_json()
+    spec = {**body.model_dump(exclude={"subject", "curve_ids", "start"}), "subject": subject.to_dict(),
+            "curves": curves, "start": start}
+    if spec["max_evaluations"] is None:
+        spec["max_evaluations"] = settings.max_evaluations
+    from ..job_kinds import check_calibration
+    check_calibration(spec)
+    job = create_job(session, engine, settings, user, "calibration", body.model_dump(mode="json"), spec)
+    return accepted(job)
+
+
+@router.get("", response_model=list[JobOut])
+def list_jobs(session: SessionDep, user: CurrentUser) -> list[dict]:
+    jobs = session.scalars(select(Job).where(Job.owner_id == user.id).order_by(Job.created_at)).all()
+    return [job_out(j) for j in jobs]
+
+
+@router.get("/{job_id}", response_model=JobDetailOut, responses=NOT_FOUND)
+def get_job(job_id: str, session: SessionDep, user: CurrentUser) -> dict:
+    return job_detail(_get(session, user, job_id))
+
+
+@router.post("/{job_id}/cancel", response_model=JobOut,
+             responses={**NOT_FOUND, 409: {"model": ErrorOut, "description": "The job has already ended"}})
+def cancel_job(job_id: str, session: SessionDep, user: CurrentUser, engine: EngineDep) -> dict:
+    job = _get(session, user, job_id)
+    rows = session.execute(update(Job).where(Job.id == job.id, Job.state.in_(ACTIVE_STATES))
+                           .values(state="cancelled", finished_at=utcnow())).rowcount
+    session.commit()
+    if rows != 1:
+        session.refresh(job)
+        raise HTTPException(status.HTTP_409_CONFLICT,
+                            f"job {job.id!r} has already {job.state}; only queued or running jobs can be cancelled")
+    engine.cancel(job.id)          # a running attempt sees the state at its next check and stops
+    session.refresh(job)
+    return job_out(job)

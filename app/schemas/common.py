@@ -1,0 +1,47 @@
+"""Shared pieces of the HTTP schemas: errors, subjects, models, parameter-set references."""
+from __future__ import annotations
+
+from typing import Annotated, Any, Literal
+
+from pydantic import BaseModel, ConfigDict, Field, StringConstraints, create_model
+
+from models.subject import MEASUREMENTS
+
+ModelName = Literal["lumped-standing", "fe-standing", "fe-seated"]
+Quantity = Literal["nams", "am", "dpmi", "tr"]
+#: A reference name ("us50m", "thesis-4.3") or a stored id ("ps_...").
+Name = Annotated[str, StringConstraints(min_length=1, max_length=64, pattern=r"^[A-Za-z0-9_.\-]+$")]
+Node = Annotated[str, StringConstraints(min_length=1, max_length=8, pattern=r"^[A-Za-z0-9]+$")]
+Label = Annotated[str, Field(max_length=200)]
+
+
+class Strict(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+
+
+class ErrorOut(BaseModel):
+    detail: str
+
+
+ERRORS = {401: {"model": ErrorOut, "description": "Missing or invalid API key"},
+          422: {"description": "Invalid request (validation detail list, or the core's message)"}}
+NOT_FOUND = {404: {"model": ErrorOut, "description": "No such resource for this user"}}
+
+_cm = Annotated[float, Field(gt=0, le=500, allow_inf_nan=False)]
+
+#: A subject given inline: the 31 Table B measurements in cm and the mass in kg.
+SubjectIn = create_model(
+    "SubjectIn",
+    __config__=ConfigDict(extra="forbid"),
+    mass_kg=(Annotated[float, Field(ge=30, le=250, allow_inf_nan=False)], ...),
+    name=(Label, "subject"),
+    source=(Annotated[str, Field(max_length=1000)], ""),
+    **{m: (_cm, ...) for m in MEASUREMENTS},
+)
+
+SubjectRef = Annotated[Name | SubjectIn, Field(
+    description="A reference subject name (GET /v1/subjects/reference) or the subject inline")]
+#: Inline parameter sets are checked by the core (ParameterSet.from_json) so its messages reach the user.
+ParameterSetRef = Annotated[Name | dict[str, Any], Field(
+    description="A reference parameter set name, a stored parameter set id, or a parameter set inline "
+                "(the parameter-set JSON format)")]

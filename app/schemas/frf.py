@@ -1,0 +1,86 @@
+"""FRF and modes requests and responses."""
+from __future__ import annotations
+
+from typing import Annotated
+
+from pydantic import BaseModel, Field, model_validator
+
+from .common import ModelName, Node, ParameterSetRef, Quantity, Strict, SubjectRef
+
+Frequency = Annotated[float, Field(ge=0, le=10_000, allow_inf_nan=False)]
+
+
+class GridIn(Strict):
+    """start_hz, start_hz + step_hz, ... up to stop_hz inclusive."""
+
+    start_hz: Annotated[float, Field(ge=0, le=10_000, allow_inf_nan=False)]
+    stop_hz: Annotated[float, Field(gt=0, le=10_000, allow_inf_nan=False)]
+    step_hz: Annotated[float, Field(gt=0, le=10_000, allow_inf_nan=False)]
+
+    @model_validator(mode="after")
+    def _ordered(self):
+        if not self.stop_hz > self.start_hz:
+            raise ValueError(f"stop_hz must be above start_hz ({self.start_hz}), got {self.stop_hz}")
+        return self
+
+
+class OutputIn(Strict):
+    quantity: Quantity = "nams"
+    node: Node | None = Field(None, description="Transmissibility node (tr only; default the head)")
+
+    @model_validator(mode="after")
+    def _node_only_for_tr(self):
+        if self.node is not None and self.quantity != "tr":
+            raise ValueError(f"node is only for quantity 'tr', got node {self.node!r} for {self.quantity!r}")
+        return self
+
+
+class FrfIn(Strict):
+    subject: SubjectRef = "us50m"
+    model: ModelName = "fe-standing"
+    parameter_set: ParameterSetRef = "thesis-4.3"
+    frequency_hz: Annotated[list[Frequency], Field(min_length=1)] | None = None
+    grid: GridIn | None = None
+    outputs: Annotated[list[OutputIn], Field(min_length=1, max_length=8)] = [OutputIn()]
+
+    @model_validator(mode="after")
+    def _one_frequency_source(self):
+        if (self.frequency_hz is None) == (self.grid is None):
+            raise ValueError("give exactly one of frequency_hz (a list) or grid (start_hz, stop_hz, step_hz)")
+        return self
+
+
+class ModesIn(Strict):
+    subject: SubjectRef = "us50m"
+    model: ModelName = "fe-standing"
+    parameter_set: ParameterSetRef = "thesis-4.3"
+
+
+class FrfOutputOut(BaseModel):
+    quantity: Quantity
+    node: str | None
+    frequency_hz: list[float]
+    real: list[float]
+    imag: list[float]
+    modulus: list[float]
+    phase_deg: list[float]
+
+
+class FrfOut(BaseModel):
+    model: ModelName
+    subject: str
+    parameter_set: str
+    frequency_hz: list[float]
+    outputs: list[FrfOutputOut]
+
+
+class ModesOut(BaseModel):
+    model: ModelName
+    natural_frequencies_hz: list[float]
+    damping_ratios: list[float] | None = Field(description="Modal damping ratios (lumped model only)")
+    node_names: list[str]
+    mode_shapes: list[list[float]] = Field(description="(n_modes, n_nodes), largest nodal amplitude 1")
+
+
+class FrfBatchIn(Strict):
+    items: Annotated[list[FrfIn], Field(min_length=1, max_length=100)]

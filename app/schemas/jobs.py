@@ -1,0 +1,67 @@
+"""Jobs: calibration requests, and the job record as the API shows it."""
+from __future__ import annotations
+
+from datetime import datetime
+from enum import Enum
+from typing import Annotated, Any
+
+from pydantic import BaseModel, Field
+
+from .common import Label, ModelName, Name, ParameterSetRef, Strict, SubjectRef
+
+Pattern = Annotated[str, Field(min_length=1, max_length=64, pattern=r"^[A-Za-z0-9_.*?\[\]\-]+$")]
+ParamName = Annotated[str, Field(min_length=1, max_length=64, pattern=r"^[A-Za-z0-9_.\-]+$")]
+Positive = Annotated[float, Field(ge=0, allow_inf_nan=False)]
+
+
+class JobState(str, Enum):
+    queued = "queued"
+    running = "running"
+    succeeded = "succeeded"
+    failed = "failed"
+    cancelled = "cancelled"
+
+
+class CalibrationIn(Strict):
+    """Fit a model's parameters to stored curves (see docs/identification.md for the names)."""
+
+    subject: SubjectRef = "us50m"
+    model: ModelName = "fe-standing"
+    curve_ids: Annotated[list[Name], Field(min_length=1, max_length=20)]
+    method: Annotated[str, Field(min_length=1, max_length=32, pattern=r"^[a-z0-9\-]+$")] = "hybrid"
+    vary: Annotated[list[Pattern], Field(min_length=1, max_length=64)] | None = Field(
+        None, description="Parameter names or glob patterns to vary, e.g. ['*.E_pa']")
+    fix: Annotated[dict[ParamName, Positive], Field(max_length=64)] | None = None
+    bounds: Annotated[dict[ParamName, tuple[Positive, Positive]], Field(max_length=64)] | None = None
+    seed: Annotated[int, Field(ge=0, le=2**31 - 1)] = 0
+    max_evaluations: Annotated[int, Field(ge=1)] | None = Field(
+        None, description="Budget of objective evaluations (capped by the service)")
+    objective: Annotated[str, Field(min_length=1, max_length=32, pattern=r"^[a-z0-9\-]+$")] = "thesis"
+    curve_weights: Annotated[list[Positive], Field(min_length=1, max_length=20)] | None = None
+    start: ParameterSetRef | None = Field(None, description="Start parameter set (default: the model's thesis set)")
+    name: Label = Field("", description="Name of the parameter set the job produces")
+
+
+class JobOut(BaseModel):
+    id: str
+    url: str
+    kind: str
+    state: JobState
+    progress: float = Field(ge=0, le=1)
+    best_objective: float | None
+    attempts: int
+    created_at: datetime
+    started_at: datetime | None
+    finished_at: datetime | None
+    error: str | None
+    parameter_set_id: str | None = Field(description="The fitted parameter set (calibration jobs)")
+    parameter_set_url: str | None
+
+
+class JobDetailOut(JobOut):
+    request: dict[str, Any]
+    result: dict[str, Any] | None
+
+
+class JobAcceptedOut(JobOut):
+    pass

@@ -1,0 +1,68 @@
+"""One Settings object for the service, read once from ``HUMANVIB_*`` variables.
+
+Outside development (``HUMANVIB_ENV=production``) it refuses the defaults that are
+only safe on a laptop: an implicit database in the working directory, debug error
+pages, and unlimited jobs.
+"""
+from __future__ import annotations
+
+import os
+from pathlib import Path
+from typing import Literal
+
+from pydantic import BaseModel, ConfigDict, Field, model_validator
+
+PREFIX = "HUMANVIB_"
+
+
+class Settings(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+    env: Literal["development", "production"] = "development"
+    host: str = "127.0.0.1"
+    port: int = Field(8000, ge=0, le=65535)
+    data_dir: Path | None = None
+    database_url: str | None = None
+    dask_address: str | None = None
+    n_workers: int = Field(2, ge=1, le=64)
+    debug: bool = False
+    max_upload_bytes: int = Field(1_000_000, ge=1_000)
+    max_frequencies: int = Field(5_000, ge=1)
+    max_active_jobs_per_user: int = Field(20, ge=1)
+    job_wall_time_s: float = Field(3_600.0, gt=0)
+    max_evaluations: int = Field(100_000, ge=1)
+
+    @model_validator(mode="after")
+    def _refuse_unsafe(self) -> "Settings":
+        if self.env == "development":
+            return self
+        if self.database_url is None and self.data_dir is None:
+            raise ValueError("HUMANVIB_ENV=production needs HUMANVIB_DATABASE_URL or HUMANVIB_DATA_DIR; "
+                             "refusing to create a database in the working directory")
+        if self.debug:
+            raise ValueError("HUMANVIB_DEBUG=1 shows tracebacks to clients; refusing it with HUMANVIB_ENV=production")
+        return self
+
+    @classmethod
+    def from_env(cls, environ: dict[str, str] | None = None) -> "Settings":
+        environ = os.environ if environ is None else environ
+        values = {}
+        for name in cls.model_fields:
+            raw = environ.get(PREFIX + name.upper())
+            if raw not in (None, ""):
+                values[name] = raw
+        return cls.model_validate(values)
+
+    @property
+    def data_path(self) -> Path:
+        return (self.data_dir or Path("data")).resolve()
+
+    @property
+    def resolved_database_url(self) -> str:
+        """The SQLAlchemy URL: HUMANVIB_DATABASE_URL, else SQLite in the data directory."""
+        if self.database_url:
+            url = self.database_url
+            if url.startswith("postgresql://"):            # plain libpq URL: use psycopg 3
+                url = "postgresql+psycopg://" + url[len("postgresql://"):]
+            return url
+        return f"sqlite:///{self.data_path / 'humanvib.db'}"

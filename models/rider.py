@@ -1,0 +1,239 @@
+"""The seated rider with bent arms on the handlebar (thesis section 6.1, Eq. 6.7).
+
+The seated FE model (models/fe.py, Table 5.1/5.3) with its four arm elements RUA,
+LUA, RLA, LLA removed and replaced by two bent arms (models/bent_arm.py). The
+state is no longer a scalar tree, so K, C, M are assembled dense on 32
+physical DOFs (all absolute displacements from the rest configuration):
+
+    0-11   vertical z of FE nodes 1 2 3 4 9 10 11 12 13 14 15 16
+    12-20  right arm: H.x H.z H.th LA.x LA.z LA.th UA.x UA.z UA.th
+    21-29  left arm, same order
+    30 31  shoulder anchor: horizontal x and pitch θ of the torso (= seat/frame)
+
+Prescribed (follow the support): seat node 10, footrest nodes 15 and 16, each
+hand's x and z (the grip), the anchor x and θ. The 23 others are free. The
+thesis's count is 30 = 12 body nodes + 18 arm DOFs (Eq. 6.7); the anchors are
+the massless supports of the shoulder's x and θ springs.
+
+Half-lengths (models.segments, Table B): l_UA = d(RUA) = 0.95 L17/2,
+l_LA + l_H = d(RLA) = 0.95 L18/2, split by :data:`models.bent_arm.HAND_FRACTION`.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field, replace
+
+import numpy as np
+import scipy.linalg
+
+from . import fe
+from .batch import ParameterBatch
+from .bent_arm import ARM_DOFS, ArmGeometry, ArmParameters, arm_matrices
+from .errors import ModelInputError
+from .model import Modes, check_frequencies
+from .params import ParameterSet
+from .segments import SEGMENT_NAMES, Body
+from .subject import Subject
+from .system import TreeSystem
+
+BODY_NODES = (1, 2, 3, 4, 9, 10, 11, 12, 13, 14, 15, 16)
+ARM_SEGMENT_NAMES = ("RUA", "LUA", "RLA", "LLA")
+SIDES = ("R", "L")
+DOF_NAMES = (tuple(str(n) for n in BODY_NODES) + tuple(f"{s}.{d}" for s in SIDES for d in ARM_DOFS)
+             + ("anchor.x", "anchor.th"))
+N_DOF = len(DOF_NAMES)
+SEAT_FEET = ("10", "15", "16")
+HANDS_Z = ("R.H.z", "L.H.z")
+PRESCRIBED = SEAT_FEET + ("R.H.x", "R.H.z", "L.H.x", "L.H.z", "anchor.x", "anchor.th")
+OUTPUTS = ("nams", "am", "handlebar_am", "tr")
+TWO_PI = 2.0 * np.pi
+
+
+def dof(name: str) -> int:
+    if name not in DOF_NAMES:
+        raise ModelInputError(f"rider node must be one of {', '.join(DOF_NAMES)}, got {name!r}",
+                              field="node")
+    return DOF_NAMES.index(name)
+
+
+PRESCRIBED_IDX = np.array([dof(n) for n in PRESCRIBED])
+FREE_IDX = np.array([i for i in range(N_DOF) if i not in PRESCRIBED_IDX])
+#: Rigid vertical translation: 1 on every z DOF.
+VERTICAL = np.array([1.0 if n.isdigit() or n.endswith(".z") else 0.0 for n in DOF_NAMES])
+
+
+def without_arms(body: Body, batch: ParameterBatch) -> TreeSystem:
+    """The seated FE tree with the arm elements given zero mass, stiffness and damping."""
+    tree = fe.build(body, batch, seated=True)
+    cols = [SEGMENT_NAMES.index(n) for n in ARM_SEGMENT_NAMES]
+
+    def zeroed(a: np.ndarray) -> np.ndarray:
+        a = a.copy(); a[:, cols] = 0.0
+        return a
+    return replace(tree, stiffness_n_per_m=zeroed(tree.stiffness_n_per_m),
+                   damping_n_s_per_m=zeroed(tree.damping_n_s_per_m),
+                   mass_aa_kg=zeroed(tree.mass_aa_kg), mass_bb_kg=zeroed(tree.mass_bb_kg),
+                   mass_ab_kg=zeroed(tree.mass_ab_kg))
+
+
+def body_positions_m(body: Body) -> dict[str, np.ndarray]:
+    """Rest positions (x forward, z up) of the FE nodes relative to the seat node 10.
+
+    Torso, neck and head nodes lie on a vertical line above the seat, spaced by
+    the element lengths 2d and scaled so that node 1 is at the seated height L5.
+    Upper legs are horizontal rods of length L = d(UL) (models/fe.py); lower legs
+    and feet hang vertically from the knee, with the same vertical scale.
+    """
+    d = {n: body[n].d_m for n in ("LT", "CT", "UT", "N", "H", "RLL", "RF", "RUL")}
+    z = {"10": 0.0}
+    z["9"] = 2 * d["LT"]; z["4"] = z["9"] + 2 * d["CT"]; z["3"] = z["4"] + 2 * d["UT"]
+    z["2"] = z["3"] + 2 * d["N"]; z["1"] = z["2"] + 2 * d["H"]
+    scale = body.subject.seated_height_cm / 100.0 / z["1"]
+    pos = {k: np.array([0.0, v * scale]) for k, v in z.items()}
+    knee = d["RUL"]
+    for k_, a_, f_ in (("11", "13", "15"), ("12", "14", "16")):
+        pos[k_] = np.array([knee, 0.0])
+        pos[a_] = np.array([knee, -2 * d["RLL"] * scale])
+        pos[f_] = np.array([knee, -(2 * d["RLL"] + 2 * d["RF"]) * scale])
+    return pos
+
+
+@dataclass(frozen=True)
+class RiderSystem:
+    """Dense K, C, M (batch, 32, 32) on :data:`DOF_NAMES`, and the rest geometry.
+
+    ``position_m`` (32, 2): rest (x, z) of each DOF's point relative to the seat
+    (anchors: the shoulder). ``horizontal_mass_kg`` (batch, 12): the FE body's
+    lumped node masses that move horizontally with the seat (row sums of M).
+    ``seat_feet_mass_kg`` (batch,): mass of the FE segments without the arms.
+    """
+
+    stiffness: np.ndarray
+    damping: np.ndarray
+    mass: np.ndarray
+    position_m: np.ndarray
+    horizontal_mass_kg: np.ndarray
+    seat_feet_mass_kg: np.ndarray
+    geometry: ArmGeometry
+    names: tuple[str, ...] = field(default=DOF_NAMES)
+
+    @property
+    def batch_size(self) -> int:
+        return self.mass.shape[0]
+
+    @property
+    def total_mass_kg(self) -> np.ndarray:
+        return np.einsum("bij,j->b", self.mass, VERTICAL)
+
+    def gravity_n(self, g_m_s2: float = 9.81) -> np.ndarray:
+        """Consistent gravity load (batch, 32): -g M 1_z."""
+        return -g_m_s2 * np.einsum("bij,j->bi", self.mass, VERTICAL)
+
+
+def build(body: Body, batch: ParameterBatch, arm: ArmParameters) -> RiderSystem:
+    tree = without_arms(body, batch)
+    K16, C16, M16 = tree.dense()
+    idx = np.array(BODY_NODES) - 1
+    bs = batch.size
+    K = np.zeros((bs, N_DOF, N_DOF)); C = np.zeros_like(K); M = np.zeros_like(K)
+    nb = len(BODY_NODES)
+    for X, X16 in ((K, K16), (C, C16), (M, M16)):
+        X[:, :nb, :nb] = X16[:, idx][:, :, idx]
+    geom = ArmGeometry.of(body["RUA"].d_m, body["RLA"].d_m, arm)
+    Ka, Ca, Ma = arm_matrices(arm, geom)
+    pos = np.zeros((N_DOF, 2))
+    bp = body_positions_m(body)
+    for i, n in enumerate(BODY_NODES):
+        pos[i] = bp[str(n)]
+    shoulder = bp["3"]
+    pos[dof("anchor.x")] = pos[dof("anchor.th")] = shoulder
+    centres = geom.centres_from_shoulder_m()
+    for s in SIDES:
+        cols = np.array([dof(f"{s}.{d}") for d in ARM_DOFS] + [dof("anchor.x"), dof("3"),
+                                                                 dof("anchor.th")])
+        for X, Xa in ((K, Ka), (C, Ca), (M, Ma)):
+            X[:, cols[:, None], cols[None, :]] += Xa
+        for seg in ("H", "LA", "UA"):
+            for d in ARM_DOFS[:3]:
+                pos[dof(f"{s}.{seg}.{d[2:]}")] = shoulder + centres[seg]
+    w = tree.inertia_weights_kg()[:, idx]
+    return RiderSystem(K, C, M, pos, w, w.sum(axis=1), geom)
+
+
+def _support_solve(system: RiderSystem, omega: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """For unit vertical support displacement: z (batch, F, n_free) with
+    u_free = 1 + ω² z, and the support apparent masses (batch, F, n_prescribed) in kg.
+
+    Relative form u = 1_z y + w, w = 0 at the supports: D_ff w_f = ω² (M 1_z)_f and
+    F_p / ÿ = (M 1_z)_p - D_pf D_ff⁻¹ (M 1_z)_f, finite at ω = 0.
+    """
+    f, p = FREE_IDX, PRESCRIBED_IDX
+    w = omega[None, :, None, None]
+    D = system.stiffness[:, None] + 1j * w * system.damping[:, None] - w**2 * system.mass[:, None]
+    mr = np.einsum("bij,j->bi", system.mass, VERTICAL)
+    rhs = np.broadcast_to(mr[:, None, f, None], D.shape[:2] + (len(f), 1))
+    z = np.linalg.solve(D[:, :, f[:, None], f[None, :]], rhs)[..., 0]
+    am = mr[:, None, p] - np.einsum("bfij,bfj->bfi", D[:, :, p[:, None], f[None, :]], z)
+    return z, am
+
+
+@dataclass(frozen=True)
+class BentArmRider:
+    """The bent-arm seated rider of one subject; params are an ``fe-seated`` set."""
+
+    body: Body
+    arm: ArmParameters
+
+    @classmethod
+    def of(cls, subject: Subject | Body, arm: ArmParameters | None = None) -> "BentArmRider":
+        body = subject if isinstance(subject, Body) else Body.of(subject)
+        return cls(body, arm or ArmParameters.table_6_1())
+
+    def _batch(self, params: ParameterSet | ParameterBatch) -> ParameterBatch:
+        batch = params if isinstance(params, ParameterBatch) else ParameterBatch.of(params)
+        if batch.model != "fe-seated":
+            raise ModelInputError(f"the bent-arm rider needs an 'fe-seated' parameter set, "
+                                  f"got one for {batch.model!r}", field="params")
+        return batch
+
+    def system(self, params) -> RiderSystem:
+        return build(self.body, self._batch(params), self.arm)
+
+    def response(self, params, frequency_hz, output: str = "nams", node: str | None = None):
+        """One FRF for synchronous seat, footrest and handlebar vertical motion,
+        (n_freq,) for a ParameterSet or (batch, n_freq) for a batch.
+
+        nams: (F_seat + F_feet) / (m_sf ÿ) with m_sf the FE mass without the arm
+        segments · am: (F_seat + F_feet) / ÿ in kg · handlebar_am: F_hands / ÿ in
+        kg · tr: z̈_node / ÿ (node default "1", the head; any of DOF_NAMES).
+        """
+        if output not in OUTPUTS:
+            raise ModelInputError(f"output must be one of {', '.join(OUTPUTS)}, got {output!r}",
+                                  field="output")
+        system = self.system(params)
+        omega = TWO_PI * check_frequencies(frequency_hz)
+        z, am = _support_solve(system, omega)
+        pnames = list(PRESCRIBED)
+        if output == "tr":
+            i = dof(node or "1")
+            if i in PRESCRIBED_IDX:
+                out = np.full(am.shape[:2], VERTICAL[i], complex)
+            else:
+                j = int(np.flatnonzero(FREE_IDX == i)[0])
+                out = VERTICAL[i] + omega[None, :] ** 2 * z[:, :, j]
+        else:
+            names = HANDS_Z if output == "handlebar_am" else SEAT_FEET
+            out = sum(am[:, :, pnames.index(n)] for n in names)
+            if output == "nams":
+                out = out / system.seat_feet_mass_kg[:, None]
+        return out[0] if isinstance(params, ParameterSet) else out
+
+    def modes(self, params) -> Modes:
+        """Undamped modes of the free DOFs with all supports fixed."""
+        system = self.system(params)
+        f, n = FREE_IDX, len(FREE_IDX)
+        freqs = np.zeros((system.batch_size, n)); shapes = np.zeros((system.batch_size, N_DOF, n))
+        for b in range(system.batch_size):
+            lam, V = scipy.linalg.eigh(system.stiffness[b][np.ix_(f, f)], system.mass[b][np.ix_(f, f)])
+            freqs[b] = np.sqrt(np.clip(lam, 0, None)) / TWO_PI
+            shapes[b, f] = V
+        return Modes(freqs, shapes, None, DOF_NAMES)

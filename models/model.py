@@ -92,8 +92,13 @@ class VibratoryModel:
         """Complex displacement of every node per unit base displacement,
         (n_nodes, batch, n_freq). ``method`` 'fast' (tree/modal kernel) or 'dense'."""
         batch = self._batch(params)
-        system = self.system(batch)
-        omega = TWO_PI * check_frequencies(frequency_hz)
+        return self._solve(self.system(batch), batch, check_frequencies(frequency_hz), method)
+
+    @staticmethod
+    def _solve(system: TreeSystem, batch: ParameterBatch, f_hz: np.ndarray, method: str) -> np.ndarray:
+        if method not in ("fast", "dense"):
+            raise ModelInputError(f"method must be 'fast' or 'dense', got {method!r}", field="method")
+        omega = TWO_PI * f_hz
         if batch.rayleigh is not None:
             if method == "dense":
                 C = modal_damping_matrix(system, batch.rayleigh, batch.mode_factors)
@@ -117,22 +122,27 @@ class VibratoryModel:
         single = isinstance(params, ParameterSet)
         batch = self._batch(params)
         f = check_frequencies(frequency_hz)
-        x = self.nodal_response(batch, f, method=method)
+        for output, node in outputs:                      # validate before solving
+            self._check_output(output, node)
         system = self.system(batch)
-        result = []
-        for output, node in outputs:
-            result.append(self._output(system, x, f, output, node))
+        x = self._solve(system, batch, f, method)
+        result = [self._output(system, x, f, output, node) for output, node in outputs]
         return [r[0] for r in result] if single else result
 
-    def _output(self, system: TreeSystem, x: np.ndarray, f: np.ndarray, output: str, node):
+    def _check_output(self, output: str, node) -> None:
         if output not in OUTPUTS:
             raise ModelInputError(f"output must be one of {', '.join(OUTPUTS)}, got {output!r}",
                                   field="output")
         if output == "tr":
+            self.topology.node_index(DEFAULT_NODE[self.name] if node is None else node)
+
+    def _output(self, system: TreeSystem, x: np.ndarray, f: np.ndarray, output: str, node):
+        if output == "tr":
             idx = self.topology.node_index(DEFAULT_NODE[self.name] if node is None else node)
             return x[idx]
         w = system.inertia_weights_kg()
-        am = np.einsum("bn,nbf->bf", w, x)
+        # Σ_n w_n x_n on the real view: a real contraction is several times faster.
+        am = np.einsum("bn,nbf->bf", w, x.view(np.float64)).view(complex)
         if output == "am":
             return am
         if output == "nams":

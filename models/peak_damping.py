@@ -11,8 +11,6 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.optimize import least_squares
-
 from .errors import ModelInputError
 
 
@@ -104,6 +102,8 @@ def fit_sdof_peak(frequency_hz, transmissibility, *, initial_damping_ratio: floa
     if not (np.all(np.isfinite(f)) and np.all(f > 0) and np.all(np.isfinite(tr)) and np.all(tr > 0)):
         raise ModelInputError("fit_sdof_peak: frequencies and TR values must be finite and > 0",
                               field="points")
+    from scipy.optimize import least_squares          # imported here: keeps the CLI start fast
+
     f0 = float(f[np.argmax(tr)])
 
     def residual(p):

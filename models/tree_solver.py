@@ -9,6 +9,10 @@ nodes form a tree, eliminating leaves first touches one diagonal entry per
 node: O(n) complex operations per (system, frequency) instead of the O(n³) of
 a dense solve. Frequency and batch are array axes; only the n tree nodes are
 visited in Python.
+
+Every operation writes into preallocated (n, batch, F) buffers: allocating a
+fresh array per operation costs more than the arithmetic (page faults on
+large temporaries), see docs/models.md.
 """
 from __future__ import annotations
 
@@ -17,41 +21,103 @@ import numpy as np
 from .system import TreeSystem
 
 
+#: Points (batch × frequency) per chunk: small enough that the working arrays stay in
+#: cache and are recycled by the allocator instead of being page-faulted in afresh.
+CHUNK_POINTS = 4096
+
+
 def nodal_response(system: TreeSystem, omega_rad_s: np.ndarray) -> np.ndarray:
     """Complex nodal displacement per unit base displacement.
 
     Returns an array of shape (n_nodes, batch, n_freq); prescribed nodes are 1.
     """
+    w = np.asarray(omega_rad_s, float)
     topo = system.topology
-    elim = topo.elimination
-    w = np.asarray(omega_rad_s, float)[None, :]
-    w2 = w * w
+    n, ne, nb = topo.n_nodes, len(topo.edges), system.batch_size
     k, c, m = system.node_sums()
-    # Diagonal and off-diagonal entries of the dynamic stiffness, (batch, F) each.
-    diag = {int(i): k[:, i, None] + 1j * w * c[:, i, None] - w2 * m[:, i, None]
-            for i in topo.free}
-    ke, ce, me = system.stiffness_n_per_m, system.damping_n_s_per_m, system.mass_ab_kg
+    # Coefficients of 1, jω and ω² for every node (diagonal d) and element (g = -off-diagonal).
+    node_coef = np.stack([k.T, c.T, -m.T], axis=-1).reshape(n * nb, 3)
+    edge_coef = np.stack([system.stiffness_n_per_m.T, system.damping_n_s_per_m.T,
+                          system.mass_ab_kg.T], axis=-1).reshape(ne * nb, 3)
+    x = np.empty((n, nb, w.size), complex)
+    x[list(topo.prescribed)] = 1.0
+    step = max(1, min(w.size, CHUNK_POINTS // nb))
+    work = _Workspace(n, ne, nb, step)
+    for start in range(0, w.size, step):
+        sl = slice(start, start + step)
+        _solve_chunk(topo.elimination, node_coef, edge_coef, w[sl], x[:, :, sl], work)
+    return x
 
-    def off(e: int) -> np.ndarray:
-        return -(ke[:, e, None] + 1j * w * ce[:, e, None]) - w2 * me[:, e, None]
 
-    shape = (system.batch_size, w.shape[1])
-    rhs = {int(i): np.zeros(shape, complex) for i in topo.free}
-    for e, f, _s in elim.ground_edges:
-        rhs[f] -= off(e)            # prescribed displacement is 1
-    offs = {}
+class _Workspace:
+    """Buffers reused by every chunk (allocated once per call)."""
+
+    def __init__(self, n: int, n_edges: int, nb: int, nf: int):
+        self.diag = np.empty((n, nb, nf), complex)
+        self.g = np.empty((n_edges, nb, nf), complex)
+        self.rhs = np.empty((n, nb, nf), complex)
+        self.inv = np.empty((n, nb, nf), complex)
+        self.fac = np.empty((n, nb, nf), complex)
+        self.tmp = np.empty((nb, nf), complex)
+
+
+def _dynamic_stiffness(coef: np.ndarray, w: np.ndarray, out: np.ndarray) -> None:
+    """out = coef·[1, jω, ω²] for every row, as one real matrix product into the
+    interleaved (re, im) storage of the complex output."""
+    basis = np.zeros((3, w.size, 2))
+    basis[0, :, 0] = 1.0
+    basis[1, :, 1] = w
+    basis[2, :, 0] = w * w
+    np.matmul(coef, basis.reshape(3, 2 * w.size), out=out.view(np.float64).reshape(coef.shape[0], -1))
+
+
+def _solve_chunk(elim, node_coef, edge_coef, w, x, work: _Workspace) -> None:
+    """Eliminate leaves to roots, then substitute back, writing the free nodes of x.
+
+    Works with the negated off-diagonal g = -A_ij, so that where the right-hand
+    side is structurally zero the back substitution is one product x = g/d · x_parent.
+    """
+    n, nb, nf = x.shape
+    if nf == work.tmp.shape[1]:
+        diag, g, rhs, inv, fac, tmp = work.diag, work.g, work.rhs, work.inv, work.fac, work.tmp
+    else:                                     # the last, shorter chunk: fresh contiguous buffers
+        diag, rhs, inv, fac = (np.empty((n, nb, nf), complex) for _ in range(4))
+        g = np.empty((work.g.shape[0], nb, nf), complex)
+        tmp = np.empty((nb, nf), complex)
+    _dynamic_stiffness(node_coef, w, diag)
+    _dynamic_stiffness(edge_coef, w, g)
+
+    loaded = np.zeros(n, bool)                # rhs rows written so far (others are zero)
+    for e, f, _s in elim.ground_edges:        # the prescribed displacement is 1
+        if loaded[f]:
+            np.add(rhs[f], g[e], out=rhs[f])
+        else:
+            rhs[f] = g[e]
+            loaded[f] = True
     for node, parent, e in elim.order:
+        np.divide(1.0, diag[node], out=inv[node])
         if parent < 0:
             continue
-        a = off(e)
-        offs[node] = a
-        factor = a / diag[node]
-        diag[parent] -= factor * a
-        rhs[parent] -= factor * rhs[node]
-    x = np.ones((topo.n_nodes, *shape), complex)
+        np.multiply(g[e], inv[node], out=fac[node])
+        np.multiply(fac[node], g[e], out=tmp)
+        np.subtract(diag[parent], tmp, out=diag[parent])
+        if loaded[node]:
+            if loaded[parent]:
+                np.multiply(fac[node], rhs[node], out=tmp)
+                np.add(rhs[parent], tmp, out=rhs[parent])
+            else:
+                np.multiply(fac[node], rhs[node], out=rhs[parent])
+                loaded[parent] = True
     for node, parent, _e in reversed(elim.order):
+        xn = x[node]
         if parent < 0:
-            x[node] = rhs[node] / diag[node]
+            if loaded[node]:
+                np.multiply(rhs[node], inv[node], out=xn)
+            else:
+                xn[...] = 0.0                 # an unloaded tree stays at rest
+        elif loaded[node]:
+            np.multiply(rhs[node], inv[node], out=xn)
+            np.multiply(fac[node], x[parent], out=tmp)
+            np.add(xn, tmp, out=xn)
         else:
-            x[node] = (rhs[node] - offs[node] * x[parent]) / diag[node]
-    return x
+            np.multiply(fac[node], x[parent], out=xn)

@@ -29,7 +29,7 @@ bench: setup
 	$(BIN)/python -m bench.run
 
 reproduction: setup
-	$(BIN)/python -m docs.reproduction > docs/reproduction.md
+	$(BIN)/python docs/reproduction.py > docs/reproduction.md
 
 clean:
 	rm -rf $(VENV) bench/*.json

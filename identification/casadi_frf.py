@@ -1,0 +1,436 @@
+"""The model FRFs as CasADi expressions with exact derivatives (the IPOPT backend's model).
+
+:func:`casadi_response` returns a ``casadi.Function`` of the physical parameters
+whose outputs are the FRFs of :meth:`models.model.VibratoryModel.response`, one
+dense column per requested output stacking ``[Re(H(f_1..f_F)); Im(H(f_1..f_F))]``
+(CasADi has no complex type). It mirrors ``models.tree_solver.nodal_response``:
+the same leaf-to-root Gaussian elimination in ``Topology.elimination`` order, with
+complex numbers as (re, im) pairs of SX columns over the frequency axis.
+
+Inputs, by model (SI units, segment axes in ``SEGMENT_NAMES`` order):
+
+- ``fe-standing``: ``E_pa`` (15,), ``eta_pa_s`` (15,);
+- ``fe-seated``: the same plus ``rods`` (2, 4) = k_a, k_b [N m/rad], c_a, c_b
+  [N m s/rad] for RUL, LUL (rows). The RUL/LUL entries of ``E_pa``/``eta_pa_s``
+  do not enter (the rods replace those elements). i_cg is a constant of the
+  function, m_R L_R² unless ``rod_inertia_kg_m2`` says otherwise (Table 5.3);
+- ``lumped-standing`` with segment damping (``damping="segment"``, the default):
+  ``E_pa`` (15,), ``damping_ratios`` (15,) (Eqs. 3.3, 3.4, Table 3.1);
+- ``lumped-standing`` with plain Rayleigh damping (``damping="rayleigh"``):
+  ``E_pa`` (15,), ``rayleigh`` (2,) = α, β of Eq. 3.29 (f in Hz).
+
+Rayleigh damping is supported only without per-mode factors. With every factor
+1, Eq. 3.29 in Hz gives 2 ξ_r ω_r = 2π α + β ω_r²/(2π), so the modal damping
+matrix of ``models.modal`` is exactly C = 2π α M + β/(2π) K (mass-normalised
+modes: U Uᵀ = M⁻¹): dampers β/(2π) k_e beside every spring and 2π α m_i from
+every mass to the platform, which keeps the tree structure. A factor ≠ 1 needs
+the mode shapes, i.e. a symbolic eigendecomposition of M⁻¹K(E), which this
+backend does not provide: :func:`parameter_inputs` raises ModelInputError.
+
+FE coefficients are affine in (E, η, rods); they are taken from ``fe.build``
+itself by probing it at unit parameter vectors, so no element formula is
+written twice here.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import casadi as ca
+import numpy as np
+
+from models import lumped
+from models.batch import ParameterBatch
+from models.errors import ModelInputError
+from models.model import DEFAULT_NODE, OUTPUTS, TWO_PI, VibratoryModel, check_frequencies
+from models.params import ParameterSet, RayleighDamping
+from models.segments import SEGMENT_NAMES
+
+N_SEG = len(SEGMENT_NAMES)
+DAMPING_KINDS = ("segment", "rayleigh")
+
+Complex = tuple[ca.SX, ca.SX]
+
+
+# ------------------------------------------------------------------ complex pairs
+def _mul(a: Complex, b: Complex) -> Complex:
+    return a[0] * b[0] - a[1] * b[1], a[0] * b[1] + a[1] * b[0]
+
+
+def _sub(a: Complex, b: Complex) -> Complex:
+    return a[0] - b[0], a[1] - b[1]
+
+
+def _inv(b: Complex) -> Complex:
+    den = b[0] * b[0] + b[1] * b[1]
+    return b[0] / den, -b[1] / den
+
+
+# ------------------------------------------------------------------ coefficients
+@dataclass(frozen=True)
+class _Coefficients:
+    """Symbolic TreeSystem of one system: lists of SX scalars or floats.
+
+    ``ground_damping`` (n_nodes,) is a damper from a node to the platform (the
+    2π α M part of Rayleigh damping); zero for the element-damped models.
+    """
+
+    node_mass: list
+    stiffness: list
+    damping: list
+    mass_aa: list
+    mass_bb: list
+    mass_ab: list
+    inertia_weights: np.ndarray
+    total_mass: float
+    ground_damping: list
+
+
+def _affine(values: np.ndarray, p: list) -> list:
+    """Rows of ``values``: [base, response to p_0 = 1, p_1 = 1, ...]; columns: coefficients.
+
+    Returns base + Σ_j slope_j p_j per column, keeping only non-zero slopes.
+    """
+    base, slopes = values[0], values[1:] - values[0]
+    out = []
+    for col in range(values.shape[1]):
+        expr = float(base[col])
+        for j in np.flatnonzero(slopes[:, col]):
+            expr = expr + float(slopes[j, col]) * p[j]
+        out.append(expr)
+    return out
+
+
+def _fe_probe(model: VibratoryModel, values: np.ndarray, icg: np.ndarray):
+    """fe.build at each row of ``values`` = [E (15), η (15), rods (8)]."""
+    n = values.shape[0]
+    rods = None
+    if model.name == "fe-seated":
+        rods = np.empty((n, 2, 5))
+        rods[:, :, :4] = values[:, 30:].reshape(n, 2, 4)
+        rods[:, :, 4] = icg
+    batch = ParameterBatch(model.name, values[:, :15].copy(),
+                           viscosity_pa_s=values[:, 15:30].copy(), rods=rods)
+    return model.system(batch)
+
+
+_FIELDS = ("node_mass_kg", "stiffness_n_per_m", "damping_n_s_per_m",
+           "mass_aa_kg", "mass_bb_kg", "mass_ab_kg")
+
+
+def _fe_coefficients(model: VibratoryModel, p: list, icg: np.ndarray) -> _Coefficients:
+    n_p = len(p)
+    probe = np.vstack([np.zeros(n_p), np.eye(n_p)])
+    system = _fe_probe(model, probe, icg)
+    _check_affine(model, system, icg)
+    arrays = [_affine(getattr(system, f), p) for f in _FIELDS]
+    return _Coefficients(*arrays, inertia_weights=system.inertia_weights_kg()[0],
+                         total_mass=float(system.total_mass_kg[0]),
+                         ground_damping=[0.0] * model.topology.n_nodes)
+
+
+def _check_affine(model: VibratoryModel, probed, icg: np.ndarray) -> None:
+    """Guard the probing: fe.build must stay affine in (E, η, rods) and the
+    masses constant, else the coefficients read off the unit probes are wrong."""
+    rng = np.random.default_rng(0)
+    n_p = probed.stiffness_n_per_m.shape[0] - 1
+    x = rng.uniform(0.5, 2.0, n_p) * np.r_[np.full(15, 1e6), np.full(15, 1e3), np.full(n_p - 30, 1e2)]
+    direct = _fe_probe(model, x[None, :], icg)
+    for f in _FIELDS + ("total_mass_kg",):
+        arr = getattr(probed, f)
+        affine = arr[0] + x @ (arr[1:] - arr[0]) if arr.ndim == 2 else arr[:1]
+        ref = getattr(direct, f)[0]
+        if not np.allclose(affine, ref, rtol=1e-12, atol=0.0):
+            raise RuntimeError(f"casadi_frf: fe.build is no longer affine in its parameters "
+                               f"({f}); the CasADi model must be rebuilt from its formulas")
+    if not np.allclose(probed.inertia_weights_kg(), probed.inertia_weights_kg()[0], rtol=1e-14):
+        raise RuntimeError("casadi_frf: FE masses depend on the parameters; unsupported")
+
+
+def _series(values: list):
+    """Series combination 1/Σ(1/v) of non-negative values; 0 if any value is 0
+    (as ``lumped._series``), written as Π v / Σ_j Π_{i≠j} v_i so it is smooth."""
+    if len(values) == 1:
+        return values[0]
+    num = values[0]
+    for v in values[1:]:
+        num = num * v
+    den = 0
+    for j in range(len(values)):
+        term = 1
+        for i, v in enumerate(values):
+            if i != j:
+                term = term * v
+        den = den + term
+    return ca.if_else(den > 0, num / den, 0)
+
+
+def _lumped_coefficients(model: VibratoryModel, E: ca.SX, damping: str, d: ca.SX) -> _Coefficients:
+    body = model.body
+    n = len(SEGMENT_NAMES)
+    base = model.system(ParameterBatch(model.name, np.ones((1, n)), damping_ratios=np.zeros((1, n))))
+    g = lumped.segment_stiffness_n_per_m(body, np.ones(n))        # S_i = E_i g_i (Eq. 3.3)
+    S = [E[i] * float(g[i]) for i in range(n)]
+    members = [[SEGMENT_NAMES.index(s) for s in segs] for _, _, segs in lumped.SPRINGS]
+    k = [_series([S[i] for i in idx]) for idx in members]
+    n_nodes = model.topology.n_nodes
+    ground = [0.0] * n_nodes
+    if damping == "segment":
+        m = body.lumped_mass_kg
+        B = [2.0 * d[i] * ca.sqrt(S[i] * float(m[i])) for i in range(n)]  # Eq. 3.4
+        c = [_series([B[i] for i in idx]) for idx in members]
+    else:
+        alpha, beta = d[0], d[1]
+        c = [beta / TWO_PI * kj for kj in k]
+        node_mass = base.node_mass_kg[0]
+        assert not base.mass_ab_kg.any()     # diagonal M: 2π α M is one damper per mass
+        free = set(model.topology.free.tolist())
+        ground = [TWO_PI * alpha * float(node_mass[i]) if i in free else 0.0
+                  for i in range(n_nodes)]
+    fixed = [list(map(float, getattr(base, f)[0])) for f in
+             ("node_mass_kg", "mass_aa_kg", "mass_bb_kg", "mass_ab_kg")]
+    return _Coefficients(fixed[0], k, c, *fixed[1:], inertia_weights=base.inertia_weights_kg()[0],
+                         total_mass=float(base.total_mass_kg[0]), ground_damping=ground)
+
+
+# ------------------------------------------------------------------ tree solve
+def _nodal(model: VibratoryModel, co: _Coefficients, w: ca.DM) -> list[Complex]:
+    """Mirror of ``tree_solver.nodal_response`` for one system: x per node, (F,) pairs."""
+    topo = model.topology
+    elim = topo.elimination
+    w2 = w * w
+    n = topo.n_nodes
+    k = [0.0] * n; c = [co.ground_damping[i] for i in range(n)]; m = list(co.node_mass)
+    for e, (a, b) in enumerate(topo.edges):
+        k[a] = k[a] + co.stiffness[e]; k[b] = k[b] + co.stiffness[e]
+        c[a] = c[a] + co.damping[e]; c[b] = c[b] + co.damping[e]
+        m[a] = m[a] + co.mass_aa[e]; m[b] = m[b] + co.mass_bb[e]
+    diag = {int(i): (k[i] - w2 * m[i], w * c[i]) for i in topo.free}
+    rhs = {int(i): (0 * w, w * co.ground_damping[i]) for i in topo.free}
+
+    def off(e: int) -> Complex:
+        return -co.stiffness[e] - w2 * co.mass_ab[e], -(w * co.damping[e])
+
+    for e, f, _s in elim.ground_edges:
+        rhs[f] = _sub(rhs[f], off(e))
+    # One reciprocal per node: g = a/d_node is reused by the forward and back sweeps.
+    inv, g, offs = {}, {}, {}
+    for node, parent, e in elim.order:
+        inv[node] = _inv(diag[node])
+        if parent < 0:
+            continue
+        a = offs[node] = off(e)
+        g[node] = _mul(a, inv[node])
+        diag[parent] = _sub(diag[parent], _mul(g[node], a))
+        rhs[parent] = _sub(rhs[parent], _mul(g[node], rhs[node]))
+    one = (ca.DM.ones(w.shape), ca.DM.zeros(w.shape))
+    x: list[Complex] = [one] * n
+    for node, parent, _e in reversed(elim.order):
+        y = _mul(rhs[node], inv[node])
+        x[node] = y if parent < 0 else _sub(y, _mul(g[node], x[parent]))
+    return x
+
+
+def _output(model: VibratoryModel, co: _Coefficients, x: list[Complex], w: ca.DM,
+            output: str, node) -> ca.SX:
+    """As ``VibratoryModel._output``: [Re; Im] of nams, am, dpmi or tr."""
+    if output not in OUTPUTS:
+        raise ModelInputError(f"output must be one of {', '.join(OUTPUTS)}, got {output!r}",
+                              field="output")
+    if output == "tr":
+        re, im = x[model.topology.node_index(DEFAULT_NODE[model.name] if node is None else node)]
+        return ca.vertcat(re, im)
+    re = im = 0
+    for i, wi in enumerate(co.inertia_weights):
+        re = re + float(wi) * x[i][0]
+        im = im + float(wi) * x[i][1]
+    if output == "nams":
+        re, im = re / co.total_mass, im / co.total_mass
+    elif output == "dpmi":                                 # F / ẏ = jω · AM
+        re, im = -w * im, w * re
+    return ca.vertcat(re, im)
+
+
+# ------------------------------------------------------------------ public API
+def input_names(model: VibratoryModel, damping: str | None = None) -> list[str]:
+    """Names of the inputs of :func:`casadi_response` for ``model``."""
+    if model.name == "lumped-standing":
+        return ["E_pa", "rayleigh" if _damping(model, damping) == "rayleigh" else "damping_ratios"]
+    return ["E_pa", "eta_pa_s"] + (["rods"] if model.name == "fe-seated" else [])
+
+
+def _damping(model: VibratoryModel, damping: str | None) -> str:
+    if model.name != "lumped-standing":
+        if damping is not None:
+            raise ModelInputError(f"damping applies to lumped-standing only, not {model.name!r}",
+                                  field="damping")
+        return ""
+    damping = "segment" if damping is None else damping
+    if damping not in DAMPING_KINDS:
+        raise ModelInputError(
+            f"damping must be one of {', '.join(DAMPING_KINDS)} for the IPOPT backend, got "
+            f"{damping!r} (Rayleigh damping with per-mode factors needs a symbolic "
+            "eigendecomposition, which is not supported)", field="damping")
+    return damping
+
+
+def _rod_inertia(model: VibratoryModel, rod_inertia_kg_m2) -> np.ndarray:
+    icg = np.full(2, np.nan)
+    if rod_inertia_kg_m2 is not None:
+        if model.name != "fe-seated":
+            raise ModelInputError("rod_inertia_kg_m2 applies to fe-seated only",
+                                  field="rod_inertia_kg_m2")
+        icg = np.array([np.nan if v is None else float(v) for v in rod_inertia_kg_m2])
+    return icg
+
+
+def output_names(outputs: list[tuple[str, str | None]]) -> list[str]:
+    """One name per output, e.g. ``nams``, ``tr_1``; repeats get a ``#k`` suffix."""
+    names: list[str] = []
+    for output, node in outputs:
+        name = output if node is None else f"{output}_{node}"
+        base, k = name, 1
+        while name in names:
+            k += 1
+            name = f"{base}#{k}"
+        names.append(name)
+    return names
+
+
+def casadi_response(model: VibratoryModel, frequency_hz, outputs: list[tuple[str, str | None]],
+                    *, damping: str | None = None,
+                    rod_inertia_kg_m2: tuple[float | None, float | None] | None = None
+                    ) -> ca.Function:
+    """SX Function: named inputs (module docstring) -> one (2F, 1) column per output.
+
+    ``outputs`` as for :meth:`VibratoryModel.responses`: (nams | am | dpmi | tr, node);
+    column j is [Re H_j(f_1..f_F); Im H_j(f_1..f_F)], f = ``frequency_hz``.
+    ``damping`` (lumped model only): 'segment' (default) or 'rayleigh' (no per-mode
+    factors). ``rod_inertia_kg_m2`` (fe-seated only): i_cg of RUL, LUL, None = m L².
+    """
+    kind = _damping(model, damping)
+    icg = _rod_inertia(model, rod_inertia_kg_m2)
+    if not outputs:
+        raise ModelInputError("outputs must list at least one (output, node)", field="outputs")
+    w = ca.DM(TWO_PI * check_frequencies(frequency_hz))
+    names = input_names(model, damping)
+    if model.name == "lumped-standing":
+        E = ca.SX.sym("E_pa", N_SEG)
+        d = ca.SX.sym(names[1], 2 if kind == "rayleigh" else N_SEG)
+        inputs = [E, d]
+        co = _lumped_coefficients(model, E, kind, d)
+    else:
+        inputs = [ca.SX.sym("E_pa", N_SEG), ca.SX.sym("eta_pa_s", N_SEG)]
+        if model.name == "fe-seated":
+            inputs.append(ca.SX.sym("rods", 2, 4))
+        p = [inputs[0][i] for i in range(N_SEG)] + [inputs[1][i] for i in range(N_SEG)]
+        if model.name == "fe-seated":
+            p += [inputs[2][r, j] for r in range(2) for j in range(4)]
+        co = _fe_coefficients(model, p, icg)
+    x = _nodal(model, co, w)
+    cols = [_output(model, co, x, w, out, node) for out, node in outputs]
+    # No "cse": it saves < 1 % of the instructions here and costs ~0.6 s per build.
+    return ca.Function(f"frf_{model.name.replace('-', '_')}", inputs, cols, names,
+                       output_names(outputs))
+
+
+def parameter_inputs(params: ParameterSet) -> dict[str, np.ndarray]:
+    """The inputs of :func:`casadi_response` for one parameter set, by name.
+
+    NaN entries (the rod segments of fe-seated) become 0; they do not enter.
+    Raises ModelInputError for Rayleigh damping with per-mode factors.
+    """
+    out = {"E_pa": np.nan_to_num(params.modulus_array())}
+    if params.model != "lumped-standing":
+        out["eta_pa_s"] = np.nan_to_num(params.viscosity_array())
+        if params.model == "fe-seated":
+            out["rods"] = params.rod_array()[:, :4]
+    elif isinstance(params.damping, RayleighDamping):
+        if np.any(params.damping.factors() != 1.0):
+            raise ModelInputError(
+                f"damping.mode_factors {dict(params.damping.mode_factors)}: the IPOPT backend "
+                "supports Rayleigh damping without per-mode factors only (the factors need "
+                "the mode shapes, a symbolic eigendecomposition CasADi does not provide); "
+                "use ga, jaya or cmaes, or drop the factors", field="damping.mode_factors")
+        out["rayleigh"] = np.array([params.damping.alpha, params.damping.beta])
+    else:
+        out["damping_ratios"] = params.damping.array()
+    return out
+
+
+def damping_kind(params: ParameterSet) -> str | None:
+    """The ``damping`` argument of :func:`casadi_response` that suits ``params``."""
+    return None if params.damping is None else params.damping.kind
+
+
+def rod_inertia(params: ParameterSet) -> tuple[float | None, float | None] | None:
+    """The ``rod_inertia_kg_m2`` argument of :func:`casadi_response` for ``params``."""
+    if params.rods is None:
+        return None
+    return tuple(params.rods[r].i_cg_kg_m2 for r in ("RUL", "LUL"))
+
+
+def evaluate(model: VibratoryModel, params: ParameterSet, frequency_hz,
+             outputs: list[tuple[str, str | None]], function: ca.Function | None = None
+             ) -> list[np.ndarray]:
+    """Complex FRFs (n_freq,) per output from the CasADi function, for comparison
+    with :meth:`VibratoryModel.responses`. ``function`` reuses a built one."""
+    f = check_frequencies(frequency_hz)
+    fn = function or casadi_response(model, f, outputs, damping=damping_kind(params),
+                                     rod_inertia_kg_m2=rod_inertia(params))
+    res = fn(**parameter_inputs(params))
+    n = f.size
+    out = []
+    for name in fn.name_out():
+        col = np.asarray(res[name]).ravel()
+        out.append(col[:n] + 1j * col[n:])
+    return out
+
+
+def _timings(n_freq: int = 150, repeats: int = 200) -> None:
+    """Print build and evaluation times for the 20-parameter FE standing problem:
+    E and η per symmetry group in log space, NAMS at ``n_freq`` frequencies."""
+    import time
+
+    from models import reference
+    from models.segments import SYMMETRY_GROUPS
+
+    def best_ms(fn, *args, n=repeats):
+        fn(*args)
+        times = []
+        for _ in range(5):
+            t = time.perf_counter()
+            for _ in range(n):
+                fn(*args)
+            times.append((time.perf_counter() - t) / n * 1e3)
+        return min(times)
+
+    model = VibratoryModel.of("fe-standing", reference.subject("us50m"))
+    params = reference.parameter_set("thesis-4.3")
+    f = np.linspace(0.5, 20.0, n_freq)
+    t = time.perf_counter()
+    frf = casadi_response(model, f, [("nams", None)])
+    print(f"build casadi_response, F={n_freq}: {time.perf_counter() - t:.3f} s, "
+          f"{frf.n_instructions()} instructions")
+    inputs = parameter_inputs(params)
+    print(f"evaluate (E_pa, eta_pa_s -> NAMS): {best_ms(frf, inputs['E_pa'], inputs['eta_pa_s']):.3f} ms")
+    groups = list(SYMMETRY_GROUPS.values())
+    of = [next(g for g, segs in enumerate(groups) if s in segs) for s in SEGMENT_NAMES]
+    x = ca.SX.sym("x", 2 * len(groups))
+    y = frf(ca.vertcat(*[ca.exp(x[g]) for g in of]), ca.vertcat(*[ca.exp(x[len(groups) + g]) for g in of]))
+    t = time.perf_counter()
+    jac = ca.Function("frf_jacobian", [x], [y, ca.jacobian(y, x)])
+    print(f"build y and dy/dx (20 log-parameters): {time.perf_counter() - t:.3f} s, "
+          f"{jac.n_instructions()} instructions")
+    x0 = np.log([[params.elastic_modulus_pa[g[0]] for g in groups],
+                 [params.viscosity_pa_s[g[0]] for g in groups]]).ravel()
+    print(f"evaluate y and dy/dx ({2 * n_freq}x{x.numel()}): {best_ms(jac, x0, n=repeats // 10):.3f} ms")
+    obj = ca.sumsqr(y - 1.0)
+    grad = ca.Function("frf_gradient", [x], [obj, ca.gradient(obj, x)])
+    print(f"evaluate a least-squares objective and its gradient: {best_ms(grad, x0):.3f} ms")
+
+
+if __name__ == "__main__":
+    import sys
+
+    _timings(int(sys.argv[1]) if len(sys.argv) > 1 else 150)

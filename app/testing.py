@@ -138,3 +138,42 @@ def fresh_postgres_database(server_url: str):
     finally:
         with psycopg.connect(admin, autocommit=True) as conn:
             conn.execute(f'DROP DATABASE IF EXISTS "{name}" WITH (FORCE)')
+
+
+BACKENDS = ("sqlite", "postgresql")
+
+
+@contextlib.contextmanager
+def database_for(backend: str):
+    """None (the default SQLite in the data directory) or a fresh PostgreSQL database URL.
+
+    The PostgreSQL backend needs HUMANVIB_TEST_POSTGRESQL_URL; without it the test is
+    skipped, saying so.
+    """
+    if backend == "sqlite":
+        yield None
+        return
+    server = os.environ.get(POSTGRES_ENV)
+    if not server:
+        import pytest
+        pytest.skip(f"PostgreSQL backend: set {POSTGRES_ENV} to a server URL (.ci/run starts a private one)")
+    with fresh_postgres_database(server) as url:
+        yield url
+
+
+def wait_for_jobs(client: httpx.Client, job_ids, timeout_s: float = 120, states=("succeeded", "failed", "cancelled")):
+    """Poll until every job is in one of ``states``; returns {id: job}."""
+    deadline = time.monotonic() + timeout_s
+    pending, done = list(job_ids), {}
+    while pending and time.monotonic() < deadline:
+        for job_id in list(pending):
+            job = client.get(f"/v1/jobs/{job_id}").json()
+            if job["state"] in states:
+                done[job_id] = job
+                pending.remove(job_id)
+        if pending:
+            time.sleep(0.2)
+    if pending:
+        raise AssertionError(f"jobs not done after {timeout_s} s: "
+                             f"{[client.get(f'/v1/jobs/{j}').json()['state'] for j in pending]}")
+    return done

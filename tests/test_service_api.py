@@ -1,0 +1,247 @@
+"""The HTTP contract, against a real uvicorn process with its real Dask cluster.
+
+Every test here runs once per database backend: SQLite (WAL) and PostgreSQL (when
+HUMANVIB_TEST_POSTGRESQL_URL names a server; .ci/run starts one).
+"""
+from __future__ import annotations
+
+import csv
+import io
+
+import numpy as np
+import pytest
+
+from app.testing import BACKENDS, ServiceProcess, database_for, wait_for_jobs
+from models import reference
+from models.model import VibratoryModel
+
+
+@pytest.fixture(scope="module", params=BACKENDS)
+def service(request, tmp_path_factory):
+    with database_for(request.param) as url:
+        env = {"HUMANVIB_MAX_UPLOAD_BYTES": "200000", "HUMANVIB_MAX_FREQUENCIES": "2000",
+               "HUMANVIB_MAX_ACTIVE_JOBS_PER_USER": "3", "HUMANVIB_MAX_EVALUATIONS": "5000"}
+        with ServiceProcess(tmp_path_factory.mktemp(f"svc-{request.param}"), database_url=url, env=env) as svc:
+            svc.backend = request.param
+            yield svc
+
+
+@pytest.fixture(scope="module")
+def alice(service):
+    return service.client(service.create_user("alice"))
+
+
+@pytest.fixture(scope="module")
+def bob(service):
+    return service.client(service.create_user("bob"))
+
+
+def synthetic_csv(model="fe-standing", params="thesis-4.3", quantity="nams", scale_e=1.0) -> str:
+    """A 'measured' NAMS: the model at the reference set with every modulus times scale_e."""
+    ps = reference.parameter_set(params).to_json()
+    for seg in ps["segments"].values():
+        seg["E_pa"] *= scale_e
+    from models.params import ParameterSet
+    f = np.arange(0.5, 20.01, 0.5)
+    v = VibratoryModel.of(model, reference.subject("us50m")).response(ParameterSet.from_json(ps), f, quantity)
+    rows = ["frequency_hz,modulus,phase_deg"] + [f"{fi},{float(abs(x))!r},{float(np.degrees(np.angle(x)))!r}" for fi, x in zip(f, v)]
+    return "\n".join(rows) + "\n"
+
+
+# ---------------------------------------------------------------- health, auth
+def test_health_and_readiness(service):
+    c = service.client(key="")
+    assert c.get("/healthz").json() == {"status": "ok"}
+    assert c.get("/readyz").json() == {"status": "ok", "database": "ok", "engine": "ok", "workers": 2}
+
+
+def test_missing_and_invalid_keys_answer_401(service):
+    r = service.client(key="").get("/v1/curves")
+    assert r.status_code == 401
+    assert r.json() == {"detail": "missing API key: send it in the X-API-Key header"}
+    r = service.client(key="hv_not-a-key").get("/v1/curves")
+    assert r.status_code == 401
+    assert r.json() == {"detail": "invalid API key"}
+
+
+def test_keys_are_stored_hashed(service):
+    from sqlalchemy import select
+    from app.db import User, sessions
+    from app.settings import Settings
+    url = Settings(data_dir=service.data_dir, database_url=service.database_url).resolved_database_url
+    with sessions(url)() as s:
+        hashes = s.scalars(select(User.key_hash)).all()
+    assert service.admin_key not in hashes and all(len(h) == 64 for h in hashes)
+
+
+# ------------------------------------------------------------------------ FRF
+def test_frf_json_matches_the_core(alice):
+    r = alice.post("/v1/frf", json={"subject": "us50m", "model": "fe-standing", "parameter_set": "thesis-4.3",
+                                    "grid": {"start_hz": 1, "stop_hz": 10, "step_hz": 0.5},
+                                    "outputs": [{"quantity": "nams"}, {"quantity": "tr", "node": "1"}]})
+    assert r.status_code == 200, r.text
+    body = r.json()
+    f = np.arange(1, 10.01, 0.5)
+    m = VibratoryModel.of("fe-standing", reference.subject("us50m"))
+    nams, tr = m.responses(reference.parameter_set("thesis-4.3"), f, [("nams", None), ("tr", "1")])
+    assert body["frequency_hz"] == pytest.approx(f)
+    assert np.allclose(body["outputs"][0]["real"], nams.real, rtol=1e-12)
+    assert np.allclose(body["outputs"][1]["modulus"], np.abs(tr), rtol=1e-12)
+    assert [o["node"] for o in body["outputs"]] == [None, "1"]
+
+
+def test_frf_csv_has_the_cli_columns(alice):
+    r = alice.post("/v1/frf", headers={"Accept": "text/csv"}, json={"frequency_hz": [1.0, 2.0, 4.0]})
+    assert r.status_code == 200 and r.headers["content-type"].startswith("text/csv")
+    rows = list(csv.reader(io.StringIO(r.text)))
+    assert rows[0] == ["frequency_hz", "real", "imag", "modulus", "phase_deg"]
+    assert [float(row[0]) for row in rows[1:]] == [1.0, 2.0, 4.0]
+
+
+def test_frf_plot_is_png(alice):
+    r = alice.post("/v1/frf/plot", json={"model": "lumped-standing", "parameter_set": "thesis-3.10",
+                                         "grid": {"start_hz": 0.5, "stop_hz": 20, "step_hz": 0.5}})
+    assert r.status_code == 200 and r.headers["content-type"] == "image/png"
+    assert r.content[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_modes_of_the_lumped_model(alice):
+    r = alice.post("/v1/modes", json={"model": "lumped-standing", "parameter_set": "thesis-3.10"})
+    assert r.status_code == 200
+    body = r.json()
+    assert len(body["natural_frequencies_hz"]) == 13 and len(body["damping_ratios"]) == 13
+    assert body["node_names"][0] == "H"
+
+
+def test_reference_subjects(alice):
+    names = [s["name"] for s in alice.get("/v1/subjects/reference").json()]
+    assert names == reference.subject_names()
+
+
+# ----------------------------------------------------------------- validation
+def test_unknown_fields_are_rejected(alice):
+    r = alice.post("/v1/frf", json={"frequency_hz": [1.0], "colour": "red"})
+    assert r.status_code == 422
+    (err,) = r.json()["detail"]
+    assert err["type"] == "extra_forbidden" and err["loc"] == ["body", "colour"]
+
+
+def test_out_of_range_values_are_rejected(alice):
+    r = alice.post("/v1/frf", json={"frequency_hz": [-1.0]})
+    assert r.status_code == 422
+    (err,) = r.json()["detail"]
+    assert err["loc"] == ["body", "frequency_hz", 0] and err["type"] == "greater_than_equal"
+
+
+def test_a_core_error_is_a_422_with_the_core_message(alice):
+    subject = reference.subject("us50m").to_dict()
+    subject["shoulder_height_cm"] = 170.0
+    r = alice.post("/v1/frf", json={"subject": subject, "frequency_hz": [1.0]})
+    assert r.status_code == 422
+    assert r.json() == {"detail": "Subject.shoulder_height_cm must be below standing_height_cm (168.67), got 170.0"}
+    r = alice.post("/v1/frf", json={"model": "fe-seated", "parameter_set": "thesis-4.3", "frequency_hz": [1.0]})
+    assert r.json() == {"detail": "parameter set is for model 'fe-standing', not 'fe-seated'"}
+
+
+def test_unknown_references_answer_404(alice):
+    r = alice.post("/v1/frf", json={"subject": "nobody", "frequency_hz": [1.0]})
+    assert r.status_code == 404 and r.json() == {"detail": "reference subject 'nobody' not found"}
+    r = alice.post("/v1/frf", json={"parameter_set": "ps_0000000000000000", "frequency_hz": [1.0]})
+    assert r.status_code == 404 and r.json() == {"detail": "parameter set 'ps_0000000000000000' not found"}
+
+
+def test_names_never_become_paths(alice):
+    # The core's loaders accept file paths; the service must only look names up.
+    r = alice.post("/v1/frf", json={"subject": "..-..-etc-passwd.json", "frequency_hz": [1.0]})
+    assert r.status_code == 404
+    r = alice.get("/v1/parameter-sets/datasets.params.thesis-4.3.json")
+    assert r.status_code == 404
+
+
+# --------------------------------------------------------------------- limits
+def test_too_many_frequencies(alice):
+    r = alice.post("/v1/frf", json={"grid": {"start_hz": 0, "stop_hz": 100, "step_hz": 0.01}})
+    assert r.status_code == 422
+    assert r.json() == {"detail": "the request has 10001 frequencies; at most 2000 are allowed"}
+
+
+def test_upload_size_limit(alice):
+    text = "frequency_hz,real,imag\n" + "".join(f"{i + 1},1.0,0.0\n" for i in range(20000))
+    r = alice.post("/v1/curves", content=text, headers={"Content-Type": "text/csv"})
+    assert r.status_code == 413
+    assert r.json() == {"detail": f"request body is {len(text)} bytes; the limit is 200000 bytes "
+                                  f"(HUMANVIB_MAX_UPLOAD_BYTES)"}
+
+
+def test_active_jobs_per_user_limit_and_cancel(service):
+    carol = service.client(service.create_user("carol"))
+    slow = {"items": [{"grid": {"start_hz": 0.1, "stop_hz": 200, "step_hz": 0.1}, "model": "fe-seated",
+                       "parameter_set": "thesis-5.4"}] * 100}
+    ids = [carol.post("/v1/frf/batch", json=slow).json()["id"] for _ in range(3)]
+    r = carol.post("/v1/frf/batch", json=slow)
+    assert r.status_code == 429
+    assert r.json() == {"detail": "you have 3 queued or running jobs; the limit is 3 per user; "
+                                  "wait for one to finish or cancel one"}
+    for job_id in ids:
+        r = carol.post(f"/v1/jobs/{job_id}/cancel")
+        assert r.status_code == 200 and r.json()["state"] == "cancelled", r.text
+    r = carol.post(f"/v1/jobs/{ids[0]}/cancel")
+    assert r.status_code == 409
+    assert r.json() == {"detail": f"job {ids[0]!r} has already cancelled; only queued or running jobs can be cancelled"}
+    assert carol.post("/v1/frf/batch", json={"items": [{"frequency_hz": [1.0]}]}).status_code == 202
+
+
+# --------------------------------------------------------------------- curves
+def test_curve_upload_csv_and_json(alice):
+    text = synthetic_csv()
+    r = alice.post("/v1/curves", content=text, params={"name": "standing NAMS"},
+                   headers={"Content-Type": "text/csv"})
+    assert r.status_code == 201, r.text
+    created = r.json()
+    assert created["n_points"] == 40 and created["quantity"] == "nams" and created["name"] == "standing NAMS"
+    detail = alice.get(created["url"]).json()
+    assert detail["frequency_hz"][:2] == [0.5, 1.0]
+    r = alice.post("/v1/curves", json={"quantity": "tr", "node": "1", "frequency_hz": [1, 2, 3, 4, 5],
+                                       "real": [1, 1.1, 1.2, 1.3, 1.4], "imag": [0, 0, 0, 0, 0]})
+    assert r.status_code == 201 and r.json()["node"] == "1"
+    ids = [c["id"] for c in alice.get("/v1/curves").json()]
+    assert created["id"] in ids and r.json()["id"] in ids
+
+
+def test_bad_curves_get_the_core_message(alice):
+    r = alice.post("/v1/curves", content="frequency_hz,real,imag\n1,1,0\n2,1,0\n", headers={"Content-Type": "text/csv"})
+    assert r.status_code == 422 and r.json() == {"detail": "Curve must have at least 5 points, got 2"}
+    r = alice.post("/v1/curves", content="frequency_hz,colour\n1,1\n", headers={"Content-Type": "text/csv"})
+    assert r.json() == {"detail": "curve upload: unknown column(s) 'colour'; expected frequency_hz, real, imag, "
+                                  "modulus, phase_deg, phase_rad, phase, weight"}
+    r = alice.post("/v1/curves", content="x", headers={"Content-Type": "text/plain"})
+    assert r.status_code == 415
+    assert r.json() == {"detail": "send the curve as application/json or text/csv, not 'text/plain'"}
+
+
+# ---------------------------------------------------------- jobs, end to end
+def test_frf_batch_job_end_to_end(alice):
+    r = alice.post("/v1/frf/batch", json={"items": [{"frequency_hz": [1.0, 2.0]},
+                                                    {"model": "lumped-standing", "parameter_set": "thesis-3.10",
+                                                     "frequency_hz": [3.0]}]})
+    assert r.status_code == 202 and r.headers["location"] == r.json()["url"]
+    job = wait_for_jobs(alice, [r.json()["id"]])[r.json()["id"]]
+    assert job["state"] == "succeeded" and job["attempts"] == 1 and job["progress"] == 1.0
+    assert [len(i["frequency_hz"]) for i in job["result"]["items"]] == [2, 1]
+    assert job["started_at"] >= job["created_at"] and job["finished_at"] >= job["started_at"]
+
+
+# ------------------------------------------------------------------ isolation
+def test_users_cannot_see_each_others_things(service, alice, bob):
+    curve = alice.post("/v1/curves", content=synthetic_csv(), headers={"Content-Type": "text/csv"}).json()
+    job = alice.post("/v1/frf/batch", json={"items": [{"frequency_hz": [1.0]}]}).json()
+    wait_for_jobs(alice, [job["id"]])
+    for path in (f"/v1/curves/{curve['id']}", f"/v1/jobs/{job['id']}"):
+        r = bob.get(path)
+        assert r.status_code == 404, path
+    assert bob.get(f"/v1/curves/{curve['id']}").json() == {"detail": f"curve {curve['id']!r} not found"}
+    assert bob.post(f"/v1/jobs/{job['id']}/cancel").json() == {"detail": f"job {job['id']!r} not found"}
+    assert curve["id"] not in [c["id"] for c in bob.get("/v1/curves").json()]
+    assert job["id"] not in [j["id"] for j in bob.get("/v1/jobs").json()]
+    r = bob.post("/v1/jobs", json={"curve_ids": [curve["id"]], "vary": ["H.E_pa"]})
+    assert r.status_code == 404 and r.json() == {"detail": f"curve {curve['id']!r} not found"}

@@ -378,8 +378,11 @@ def evaluate(model: VibratoryModel, params: ParameterSet, frequency_hz,
     f = check_frequencies(frequency_hz)
     fn = function or casadi_response(model, f, outputs, damping=damping_kind(params),
                                      rod_inertia_kg_m2=rod_inertia(params))
-    res = fn(**parameter_inputs(params))
     n = f.size
+    if fn.size_out(0)[0] != 2 * n:
+        raise ModelInputError(f"function was built for {fn.size_out(0)[0] // 2} frequencies, "
+                              f"got {n}", field="frequency_hz")
+    res = fn(**parameter_inputs(params))
     out = []
     for name in fn.name_out():
         col = np.asarray(res[name]).ravel()

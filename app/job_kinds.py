@@ -9,6 +9,9 @@ from __future__ import annotations
 
 from typing import Callable
 
+import numpy as np
+
+from models.errors import ModelInputError
 from models.params import ParameterSet
 from models.subject import Subject
 
@@ -31,23 +34,25 @@ def frf_batch(spec: dict, progress: Callable, should_cancel: Callable):
     return {"items": items}, None
 
 
+def _curves(spec: dict) -> list:
+    from identification import Curve
+
+    return [Curve(c["quantity"], np.asarray(c["frequency_hz"]),
+                  np.asarray(c["real"]) + 1j * np.asarray(c["imag"]),
+                  None if c.get("weight") is None else np.asarray(c["weight"]),
+                  c.get("node"), c.get("name", ""))
+            for c in spec["curves"]]
+
+
 def calibration(spec: dict, progress: Callable, should_cancel: Callable):
-    from identification import Curve, fit
-    from models.model import VibratoryModel
+    from identification import fit
 
-    import numpy as np
-
-    curves = [Curve(c["quantity"], np.asarray(c["frequency_hz"]),
-                    np.asarray(c["real"]) + 1j * np.asarray(c["imag"]),
-                    None if c.get("weight") is None else np.asarray(c["weight"]),
-                    c.get("node"), c.get("name", ""))
-              for c in spec["curves"]]
-    subject = Subject.from_dict(spec["subject"])
     start = None if spec.get("start") is None else ParameterSet.from_json(spec["start"])
-    result = fit(spec["model"], subject, curves, method=spec["method"], seed=spec["seed"],
-                 vary=spec.get("vary"), fix=spec.get("fix"), bounds=spec.get("bounds"),
-                 max_evaluations=spec.get("max_evaluations"), objective=spec["objective"],
+    result = fit(spec["model"], Subject.from_dict(spec["subject"]), _curves(spec), method=spec["method"],
+                 seed=spec["seed"], vary=spec.get("vary"), fix=spec.get("fix"), bounds=spec.get("bounds"),
+                 max_evaluations=spec["max_evaluations"], objective=spec["objective"],
                  curve_weights=spec.get("curve_weights"), start=start,
+                 order=[tuple(p) for p in spec.get("order") or ()],
                  progress=progress, should_cancel=should_cancel)
     out = result.to_json()
     params = dict(out["parameter_set"])
@@ -56,13 +61,40 @@ def calibration(spec: dict, progress: Callable, should_cancel: Callable):
     return out, params
 
 
+def check_calibration(spec: dict) -> None:
+    """Raise ModelInputError at submission for what would only fail once the job runs."""
+    from identification import methods
+    from identification.objectives import KINDS as OBJECTIVES
+    from identification.space import ParameterSpace
+    from models import reference
+    from identification.fit import DEFAULT_START
+
+    if spec["method"] not in methods.METHODS:
+        raise ModelInputError(f"method must be one of {', '.join(methods.METHODS)}, got {spec['method']!r}",
+                              field="method")
+    if spec["objective"] not in OBJECTIVES:
+        raise ModelInputError(f"objective must be one of {', '.join(OBJECTIVES)}, got {spec['objective']!r}",
+                              field="objective")
+    if spec["max_evaluations"] < methods.MIN_EVALUATIONS:
+        raise ModelInputError(f"max_evaluations must be an integer >= {methods.MIN_EVALUATIONS}, got "
+                              f"{spec['max_evaluations']}", field="max_evaluations")
+    start = ParameterSet.from_json(spec["start"]) if spec.get("start") else \
+        reference.parameter_set(DEFAULT_START[spec["model"]])
+    if start.model != spec["model"]:
+        raise ModelInputError(f"parameter set is for model {start.model!r}, not {spec['model']!r}", field="start")
+    ParameterSpace.build(spec["model"], start, vary=spec.get("vary"), fix=spec.get("fix"),
+                         bounds=spec.get("bounds"), order=[tuple(p) for p in spec.get("order") or ()])
+    _curves(spec)
+
+
+def default_evaluations(method: str) -> int:
+    from identification import methods
+    return methods.DEFAULT_EVALUATIONS.get(method, methods.MIN_EVALUATIONS)
+
+
 def ride(spec: dict, progress: Callable, should_cancel: Callable):
     from .rides import run_ride
     return run_ride(spec, progress=progress, should_cancel=should_cancel), None
 
 
 KINDS: dict[str, Callable] = {"frf-batch": frf_batch, "calibration": calibration, "ride": ride}
-
-
-def check_calibration(spec: dict) -> None:
-    """Raise ModelInputError now for what would only fail once the job runs."""

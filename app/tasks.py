@@ -15,6 +15,7 @@ back. The database is the source of truth, so the task is safe to run again:
 from __future__ import annotations
 
 import logging
+import math
 import os
 import time
 import traceback
@@ -102,10 +103,23 @@ def _start(Session, job_id: str) -> Job | None:
         return job
 
 
+def json_safe(value):
+    """Plain JSON: NaN and infinities (e.g. an undetermined standard error) become null."""
+    if isinstance(value, float):
+        return value if math.isfinite(value) else None
+    if isinstance(value, dict):
+        return {str(k): json_safe(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [json_safe(v) for v in value]
+    if hasattr(value, "item") and hasattr(value, "dtype"):     # a numpy scalar
+        return json_safe(value.item())
+    return value
+
+
 def _finish(Session, job_id: str, state: str, *, result=None, error=None, params=None) -> bool:
     """Store the outcome once: only the attempt that finds the job running writes it."""
     with Session.begin() as s:
-        values = {"state": state, "finished_at": utcnow(), "error": error, "result": result}
+        values = {"state": state, "finished_at": utcnow(), "error": error, "result": json_safe(result)}
         if state == "succeeded":
             values["progress"] = 1.0
         rows = s.execute(update(Job).where(Job.id == job_id, Job.state == "running")
@@ -114,7 +128,8 @@ def _finish(Session, job_id: str, state: str, *, result=None, error=None, params
             return False
         if params is not None:
             job = s.get(Job, job_id)
-            ps = StoredParameterSet(owner_id=job.owner_id, name=params.get("name", ""),
+            params = {**params, "name": params.get("name") or f"fit of {job_id}"}
+            ps = StoredParameterSet(owner_id=job.owner_id, name=params["name"],
                                     model=params["model"], data=params, source_job_id=job_id)
             s.add(ps)
             s.flush()

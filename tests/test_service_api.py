@@ -36,12 +36,18 @@ def bob(service):
     return service.client(service.create_user("bob"))
 
 
-def synthetic_csv(model="fe-standing", params="thesis-4.3", quantity="nams", scale_e=1.0) -> str:
-    """A 'measured' NAMS: the model at the reference set with every modulus times scale_e."""
-    ps = reference.parameter_set(params).to_json()
-    for seg in ps["segments"].values():
-        seg["E_pa"] *= scale_e
+def truth() -> dict:
+    """thesis-4.3 with the head and upper-torso moduli 1.5 times larger."""
+    ps = reference.parameter_set("thesis-4.3").to_json()
+    for seg in ("H", "UT"):
+        ps["segments"][seg]["E_pa"] *= 1.5
+    return ps
+
+
+def synthetic_csv(model="fe-standing", quantity="nams") -> str:
+    """A 'measured' NAMS of us50m: the model at truth()."""
     from models.params import ParameterSet
+    ps = truth()
     f = np.arange(0.5, 20.01, 0.5)
     v = VibratoryModel.of(model, reference.subject("us50m")).response(ParameterSet.from_json(ps), f, quantity)
     rows = ["frequency_hz,modulus,phase_deg"] + [f"{fi},{float(abs(x))!r},{float(np.degrees(np.angle(x)))!r}" for fi, x in zip(f, v)]
@@ -231,6 +237,54 @@ def test_frf_batch_job_end_to_end(alice):
     assert job["started_at"] >= job["created_at"] and job["finished_at"] >= job["started_at"]
 
 
+def test_calibration_end_to_end(alice):
+    """Upload a curve, fit, poll to success, download the set (JSON, CSV), use it in /v1/frf."""
+    curve = alice.post("/v1/curves", content=synthetic_csv(), params={"name": "measured"},
+                       headers={"Content-Type": "text/csv"}).json()
+    r = alice.post("/v1/jobs", json={"subject": "us50m", "model": "fe-standing", "curve_ids": [curve["id"]],
+                                     "method": "hybrid", "vary": ["H.E_pa", "UT.E_pa"], "seed": 1,
+                                     "max_evaluations": 300, "name": "us50m fitted"})
+    assert r.status_code == 202, r.text
+    accepted = r.json()
+    assert accepted["state"] == "queued" and accepted["url"] == f"/v1/jobs/{accepted['id']}"
+    job = wait_for_jobs(alice, [accepted["id"]])[accepted["id"]]
+    assert job["state"] == "succeeded", job["error"]
+    assert job["attempts"] == 1 and job["progress"] == 1.0 and job["error"] is None
+    assert job["best_objective"] is not None and job["result"]["objective"] < 1e-10
+    assert job["request"]["curve_ids"] == [curve["id"]]
+    want = truth()["segments"]
+    assert job["result"]["fitted"]["H.E_pa"] == pytest.approx(want["H"]["E_pa"], rel=1e-4)
+
+    listed = {p["id"]: p for p in alice.get("/v1/parameter-sets").json()}
+    assert {"thesis-4.3", "thesis-3.10", job["parameter_set_id"]} <= set(listed)
+    assert listed[job["parameter_set_id"]]["source_job_id"] == job["id"]
+    fitted = alice.get(job["parameter_set_url"]).json()
+    assert fitted["name"] == "us50m fitted" and fitted["model"] == "fe-standing"
+    assert fitted["segments"]["UT"]["E_pa"] == pytest.approx(want["UT"]["E_pa"], rel=1e-4)
+    assert fitted["segments"]["N"] == want["N"]                   # not varied: the start set's
+    table = alice.get(job["parameter_set_url"], params={"format": "csv"})
+    assert table.headers["content-type"].startswith("text/csv")
+    rows = dict(list(csv.reader(io.StringIO(table.text)))[1:])
+    assert float(rows["segments.H.E_pa"]) == fitted["segments"]["H"]["E_pa"]
+
+    by_id = alice.post("/v1/frf", json={"parameter_set": job["parameter_set_id"], "frequency_hz": [2.0, 5.0]})
+    inline = alice.post("/v1/frf", json={"parameter_set": fitted, "frequency_hz": [2.0, 5.0]})
+    assert by_id.status_code == 200 and by_id.json()["parameter_set"] == job["parameter_set_id"]
+    assert by_id.json()["outputs"] == inline.json()["outputs"]
+
+
+def test_calibration_errors_are_422_at_submission(alice):
+    curve = alice.post("/v1/curves", content=synthetic_csv(), headers={"Content-Type": "text/csv"}).json()
+    r = alice.post("/v1/jobs", json={"curve_ids": [curve["id"]], "vary": ["nonsense"]})
+    assert r.status_code == 422
+    assert r.json()["detail"].startswith("vary: 'nonsense' matches no parameter of model fe-standing; "
+                                         "expected names like H.E_pa, N.E_pa")
+    r = alice.post("/v1/jobs", json={"curve_ids": [curve["id"]], "method": "magic"})
+    assert r.json() == {"detail": "method must be one of hybrid, ga, jaya, ipopt, cmaes, got 'magic'"}
+    r = alice.post("/v1/jobs", json={"curve_ids": [curve["id"]], "max_evaluations": 10**6})
+    assert r.json() == {"detail": "max_evaluations is 1000000; at most 5000 are allowed"}
+
+
 # ------------------------------------------------------------------ isolation
 def test_users_cannot_see_each_others_things(service, alice, bob):
     curve = alice.post("/v1/curves", content=synthetic_csv(), headers={"Content-Type": "text/csv"}).json()
@@ -245,3 +299,14 @@ def test_users_cannot_see_each_others_things(service, alice, bob):
     assert job["id"] not in [j["id"] for j in bob.get("/v1/jobs").json()]
     r = bob.post("/v1/jobs", json={"curve_ids": [curve["id"]], "vary": ["H.E_pa"]})
     assert r.status_code == 404 and r.json() == {"detail": f"curve {curve['id']!r} not found"}
+
+    fit = alice.post("/v1/jobs", json={"curve_ids": [curve["id"]], "vary": ["H.E_pa"], "method": "ga",
+                                       "max_evaluations": 200}).json()
+    fit = wait_for_jobs(alice, [fit["id"]])[fit["id"]]
+    ps_id = fit["parameter_set_id"]
+    assert fit["state"] == "succeeded" and ps_id
+    assert bob.get(f"/v1/parameter-sets/{ps_id}").json() == {"detail": f"parameter set {ps_id!r} not found"}
+    assert ps_id not in [p["id"] for p in bob.get("/v1/parameter-sets").json()]
+    r = bob.post("/v1/frf", json={"parameter_set": ps_id, "frequency_hz": [1.0]})
+    assert r.status_code == 404 and r.json() == {"detail": f"parameter set {ps_id!r} not found"}
+    assert alice.post("/v1/frf", json={"parameter_set": ps_id, "frequency_hz": [1.0]}).status_code == 200

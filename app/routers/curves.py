@@ -11,7 +11,7 @@ from fastapi.exceptions import RequestValidationError
 from pydantic import ValidationError
 from sqlalchemy import select
 
-from identification.curves import Curve
+from identification import Curve
 from models.errors import ModelInputError
 
 from .. import db, resolve

@@ -6,6 +6,7 @@ from fastapi.responses import JSONResponse
 from sqlalchemy import select, update
 
 from .. import resolve
+from ..job_kinds import check_calibration, default_evaluations
 from ..db import ACTIVE_STATES, Job, utcnow
 from ..deps import CurrentUser, EngineDep, SessionDep, SettingsDep
 from ..schemas.common import ERRORS, NOT_FOUND, ErrorOut
@@ -52,8 +53,7 @@ def submit_calibration(body: CalibrationIn, session: SessionDep, user: CurrentUs
     spec = {**body.model_dump(exclude={"subject", "curve_ids", "start"}), "subject": subject.to_dict(),
             "curves": curves, "start": start}
     if spec["max_evaluations"] is None:
-        spec["max_evaluations"] = settings.max_evaluations
-    from ..job_kinds import check_calibration
+        spec["max_evaluations"] = min(default_evaluations(body.method), settings.max_evaluations)
     check_calibration(spec)
     job = create_job(session, engine, settings, user, "calibration", body.model_dump(mode="json"), spec)
     return accepted(job)

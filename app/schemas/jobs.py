@@ -33,6 +33,8 @@ class CalibrationIn(Strict):
         None, description="Parameter names or glob patterns to vary, e.g. ['*.E_pa']")
     fix: Annotated[dict[ParamName, Positive], Field(max_length=64)] | None = None
     bounds: Annotated[dict[ParamName, tuple[Positive, Positive]], Field(max_length=64)] | None = None
+    order: Annotated[list[tuple[ParamName, ParamName]], Field(max_length=16)] | None = Field(
+        None, description="Order constraints (a, b) meaning a <= b, e.g. [['N.E_pa', 'LA.E_pa']]")
     seed: Annotated[int, Field(ge=0, le=2**31 - 1)] = 0
     max_evaluations: Annotated[int, Field(ge=1)] | None = Field(
         None, description="Budget of objective evaluations (capped by the service)")
@@ -61,7 +63,3 @@ class JobOut(BaseModel):
 class JobDetailOut(JobOut):
     request: dict[str, Any]
     result: dict[str, Any] | None
-
-
-class JobAcceptedOut(JobOut):
-    pass

@@ -152,15 +152,13 @@ class IpoptSolver:
         best: tuple[float, np.ndarray] | None = None
         iterations = evaluations = 0
         total = len(starts) * max_iterations
-        for k, u0 in enumerate(starts):
-            def on_iteration(f, k=k):
+        for u0 in starts:
+            def on_iteration(f):
                 nonlocal iterations
                 iterations += 1
-                monitor.best_value = min(monitor.best_value, f)
-                monitor.stage_start = span[0]
-                monitor.stage_span = span[1]
+                monitor.stage_start, monitor.stage_span = span
                 monitor.stage_budget, monitor.stage_evaluations = total, iterations
-                monitor.report()
+                monitor.report(current=f)
             hook = _IterationHook(monitor, self.space.size, len(self.ubg), on_iteration)
             solver = ca.nlpsol("fit", "ipopt", self.nlp,
                                _options(max_iterations, hook, self.hessian))

@@ -80,9 +80,11 @@ class Monitor:
         done = min(1.0, self.stage_evaluations / self.stage_budget)
         return self.stage_start + self.stage_span * done
 
-    def report(self, force: bool = False) -> None:
+    def report(self, force: bool = False, current: float = np.inf) -> None:
+        """Call ``progress`` (at most every PROGRESS_INTERVAL_S unless forced); ``current``
+        is an objective value seen but not recorded (an IPOPT iterate)."""
         now = time.perf_counter()
         if self.progress is None or not (force or now - self._last_report_s >= PROGRESS_INTERVAL_S):
             return
         self._last_report_s = now
-        self.progress(min(self.fraction, 1.0), self.best_value)
+        self.progress(min(self.fraction, 1.0), float(min(self.best_value, current)))

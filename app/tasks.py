@@ -49,15 +49,20 @@ def _worker_name() -> str:
 
 
 class _Monitor:
-    """progress/should_cancel callbacks that talk to the job row, at most every 0.5 s."""
+    """progress/should_cancel callbacks that talk to the job row, each at most every 0.5 s.
+
+    A progress write (``UPDATE ... WHERE state = 'running'``) doubles as the state check:
+    no row updated means the job was cancelled (or finished by another attempt).
+    """
 
     def __init__(self, Session, job_id: str, wall_time_limit_s: float):
         self.Session, self.job_id, self.limit_s = Session, job_id, wall_time_limit_s
         self.t0 = time.monotonic()
-        self.last_write = 0.0
+        self.last_progress = self.last_contact = -float("inf")
         self.stop_reason: str | None = None
 
     def _still_running(self, **values) -> bool:
+        self.last_contact = time.monotonic()
         with self.Session.begin() as s:
             if not values:
                 return s.scalar(select(Job.state).where(Job.id == self.job_id)) == "running"
@@ -67,11 +72,11 @@ class _Monitor:
 
     def progress(self, fraction: float, best_objective: float | None = None) -> None:
         now = time.monotonic()
-        if now - self.last_write < PROGRESS_INTERVAL_S and fraction < 1:
+        if now - self.last_progress < PROGRESS_INTERVAL_S and fraction < 1:
             return
-        self.last_write = now
+        self.last_progress = now
         values = {"progress": max(0.0, min(1.0, float(fraction)))}
-        if best_objective is not None:
+        if best_objective is not None and math.isfinite(best_objective):
             values["best_objective"] = float(best_objective)
         if not self._still_running(**values):
             self.stop_reason = self.stop_reason or "cancelled"
@@ -79,14 +84,11 @@ class _Monitor:
     def should_cancel(self) -> bool:
         if self.stop_reason:
             return True
-        if time.monotonic() - self.t0 > self.limit_s:
-            self.stop_reason = "wall-time"
-            return True
         now = time.monotonic()
-        if now - self.last_write >= PROGRESS_INTERVAL_S:
-            self.last_write = now
-            if not self._still_running():
-                self.stop_reason = "cancelled"
+        if now - self.t0 > self.limit_s:
+            self.stop_reason = "wall-time"
+        elif now - self.last_contact >= PROGRESS_INTERVAL_S and not self._still_running():
+            self.stop_reason = "cancelled"
         return self.stop_reason is not None
 
 

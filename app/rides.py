@@ -1,0 +1,121 @@
+"""Rides: a motorcycle-rider simulation from a JSON-like spec (CLI and POST /v1/rides).
+
+    run_ride({"speed_m_s": 15, "road": "iso8608:C", "duration_s": 20,
+              "rider": "flexible", "seed": 1}) -> dict
+
+Keys (defaults): speed_m_s, road ("sine:A,L" | "bump:H,L" | "iso8608:<A..H>"),
+duration_s, rider ("rigid"), seed (0), daily_duration_h (1.0), step_s (0.002),
+subject ("us50m"), params ("thesis-5.4"), rho_inf (0.9).
+"""
+from __future__ import annotations
+
+import math
+import time
+
+import numpy as np
+
+from app.comfort import comfort
+from models import reference
+from models.errors import ModelInputError
+from models.motorcycle.integrator import GeneralizedAlpha
+from models.motorcycle.ride import DEFAULT_STEP_S, RideResult, simulate
+from models.motorcycle.road import parse_road
+from models.motorcycle.system import RIDERS, RideModel, build
+
+DEFAULTS = {"rider": "rigid", "seed": 0, "daily_duration_h": 1.0, "step_s": DEFAULT_STEP_S,
+            "subject": "us50m", "params": "thesis-5.4", "rho_inf": 0.9}
+REQUIRED = ("speed_m_s", "road", "duration_s")
+MAX_DURATION_S = 600.0
+METHOD = ("generalized-alpha (Chung-Hulbert, Arnold-Bruls index-3 form), Newton to round-off "
+          "on the constraints Eq. 6.8a, 6.8b, B.5")
+
+
+def _number(spec: dict, key: str, low: float, high: float = math.inf) -> float:
+    v = spec[key]
+    if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v) \
+            or not (low < v <= high):
+        raise ModelInputError(f"ride {key} must be a number in ({low:g}, {high:g}], got {v!r}", field=key)
+    return float(v)
+
+
+def normalise(spec: dict) -> dict:
+    if not isinstance(spec, dict):
+        raise ModelInputError(f"ride spec must be an object, got {type(spec).__name__}")
+    unknown = sorted(set(spec) - set(REQUIRED) - set(DEFAULTS))
+    if unknown:
+        raise ModelInputError(f"ride spec: unknown key(s) {', '.join(unknown)}; expected "
+                              f"{', '.join(REQUIRED + tuple(DEFAULTS))}", field=unknown[0])
+    missing = [k for k in REQUIRED if k not in spec]
+    if missing:
+        raise ModelInputError(f"ride spec: missing key(s) {', '.join(missing)}", field=missing[0])
+    s = {**DEFAULTS, **spec}
+    _number(s, "speed_m_s", 0.0, 100.0)
+    _number(s, "duration_s", 0.0, MAX_DURATION_S)
+    _number(s, "daily_duration_h", 0.0, 24.0)
+    _number(s, "step_s", 0.0, 0.01)
+    if not (isinstance(s["rho_inf"], (int, float)) and 0 <= s["rho_inf"] <= 1):
+        raise ModelInputError(f"ride rho_inf must be within [0, 1], got {s['rho_inf']!r}", field="rho_inf")
+    if s["rider"] not in RIDERS:
+        raise ModelInputError(f"ride rider must be one of {', '.join(RIDERS)}, got {s['rider']!r}",
+                              field="rider")
+    if isinstance(s["seed"], bool) or not isinstance(s["seed"], int) or s["seed"] < 0:
+        raise ModelInputError(f"ride seed must be an integer >= 0, got {s['seed']!r}", field="seed")
+    if not isinstance(s["road"], str):
+        raise ModelInputError(f"ride road must be a string like 'iso8608:C', got {s['road']!r}",
+                              field="road")
+    return s
+
+
+def model_for(spec: dict) -> RideModel:
+    if spec["rider"] == "rigid":
+        return build(rider="rigid")
+    return build(rider="flexible", subject=reference.subject(spec["subject"]),
+                 rider_params=reference.parameter_set(spec["params"]))
+
+
+def simulate_ride(spec: dict, progress=None, should_cancel=None) -> tuple[dict, RideResult]:
+    s = normalise(spec)
+    start = time.perf_counter()
+    model = model_for(s)
+    length = s["speed_m_s"] * s["duration_s"] + 10.0
+    road = parse_road(s["road"], seed=s["seed"], length_m=length)
+    res = simulate(model, road, s["speed_m_s"], s["duration_s"], step_s=s["step_s"],
+                   scheme=GeneralizedAlpha(rho_inf=s["rho_inf"]), progress=progress,
+                   should_cancel=should_cancel)
+    fs = 1.0 / s["step_s"]
+    daily_s = 3600.0 * s["daily_duration_h"]
+    loads = res.trajectory.tyre_loads_n
+    out = {
+        "simulated_s": float(res.time_s[-1]),
+        "wall_time_s": time.perf_counter() - start,
+        "max_constraint_residual": res.max_constraint_residual,
+        "cancelled": res.trajectory.cancelled,
+        "rider": s["rider"], "road": s["road"], "speed_m_s": s["speed_m_s"], "seed": s["seed"],
+        "daily_duration_h": s["daily_duration_h"], "weighting": "Wk (ISO 2631-1), phonometry",
+        "method": METHOD, "step_s": s["step_s"], "rho_inf": s["rho_inf"],
+        "final_speed_m_s": res.final_speed_m_s,
+        "tyre_airborne_fraction": {"rear": float(np.mean(loads[:, 0] == 0)),
+                                   "front": float(np.mean(loads[:, 1] == 0))},
+        "frame_pitch_rms_rad_s2": float(np.sqrt(np.mean(res.pitch_acceleration_rad_s2**2))),
+    }
+    for name, acc in res.accelerations_m_s2.items():
+        out[name] = comfort(acc, fs, daily_s)
+    return out, res
+
+
+def run_ride(spec: dict, progress=None, should_cancel=None) -> dict:
+    """The CLI's JSON for one ride; ``progress(fraction, simulated_s)`` is called every
+    simulated second; a true ``should_cancel()`` stops at the next check, with
+    "cancelled": true and metrics of the part simulated."""
+    return simulate_ride(spec, progress, should_cancel)[0]
+
+
+def time_history_columns(res: RideResult) -> dict[str, np.ndarray]:
+    cols = {"time_s": res.time_s, "road_rear_m": res.road_m[:, 0], "road_front_m": res.road_m[:, 2]}
+    for name, acc in res.accelerations_m_s2.items():
+        cols[f"{name}_acc_m_s2"] = acc
+    cols["frame_pitch_acc_rad_s2"] = res.pitch_acceleration_rad_s2
+    cols["tyre_rear_n"] = res.trajectory.tyre_loads_n[:, 0]
+    cols["tyre_front_n"] = res.trajectory.tyre_loads_n[:, 1]
+    cols["constraint_residual"] = res.trajectory.residual
+    return cols

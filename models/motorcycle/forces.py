@@ -1,0 +1,166 @@
+"""Generalised forces on the natural coordinates from virtual work (Eqs. 6.22-6.31).
+
+Gravity (6.23-6.25, with the δz32 term the printed 6.25 drops), tyres (6.26-6.28),
+the rear suspension as a torque between frame and swing arm (6.29) and the front
+suspension as a force along the steering axis (6.31). Each force F acting on a
+scalar coordinate ξ(q) contributes Q = -F ∂ξ/∂q, derived here rather than copied
+from the garbled 6.29-6.32 (docs/motorcycle.md).
+
+Tyres: radial spring-dampers N = k δ + c δ̇ on the compression δ = r0 - (z - z_road),
+N = 0 once δ <= 0 or the damper would pull (loss of contact). Longitudinal force:
+magic formula in the slip κ = -(ẋ + r θ̇)/max(|ẋ|, V_SLIP_MIN_M_S), acting at the
+contact point (0, -r) from the wheel centre: Q_x = S, Q_θ = r S (Eq. 6.28).
+Suspension dampers: compression or extension coefficient by the sign of the rate.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from .coordinates import C33, S33, TH31, TH34, X31, X32, X34, Z31, Z32, Z34
+from .params import MagicFormula, MotorcycleParameters
+
+#: Slip denominator floor: keeps κ finite at walking pace (a regularisation).
+V_SLIP_MIN_M_S = 1.0
+
+
+@dataclass(frozen=True)
+class Preload:
+    """Static loads that make the reference configuration an equilibrium."""
+
+    rear_tyre_n: float
+    front_tyre_n: float
+    rear_torque_n_m: float
+    front_force_n: float
+
+
+def magic_formula(tyre: MagicFormula, slip: float, load_n: float) -> float:
+    bk = tyre.b * slip
+    return tyre.mu * load_n * math.sin(tyre.c * math.atan(bk - tyre.e * (bk - math.atan(bk))))
+
+
+def swing_angle(q) -> tuple[float, np.ndarray]:
+    """ψ = θ33 - angle(G31 → P32), growing in compression, and ∂ψ/∂q (10,)."""
+    s, c = q[S33], q[C33]
+    dx, dz = q[X32] - q[X31], q[Z32] - q[Z31]
+    rho2, n2 = dx * dx + dz * dz, s * s + c * c
+    g = np.zeros(10)
+    g[S33], g[C33] = c / n2, -s / n2
+    g[X32], g[X31], g[Z32], g[Z31] = dz / rho2, -dz / rho2, -dx / rho2, dx / rho2
+    return math.atan2(s, c) - math.atan2(dz, dx), g
+
+
+def fork_coordinate(q, caster_rad: float) -> tuple[float, np.ndarray]:
+    """t = P32G34 · â, â = (-p_z, p_x) up the steering axis (grows in compression), ∂t/∂q."""
+    s, c = q[S33], q[C33]
+    ce, se = math.cos(caster_rad), math.sin(caster_rad)
+    px, pz = c * ce - s * se, s * ce + c * se
+    ex, ez = q[X34] - q[X32], q[Z34] - q[Z32]
+    g = np.zeros(10)
+    g[X34], g[X32], g[Z34], g[Z32] = -pz, pz, px, -px
+    g[S33] = -ex * ce - ez * se
+    g[C33] = -ex * se + ez * ce
+    return -ex * pz + ez * px, g
+
+
+@dataclass
+class MotorcycleForces:
+    """Nonlinear forces of the motorcycle; mutable only for the last tyre loads."""
+
+    p: MotorcycleParameters
+    preload: Preload
+    psi_ref: float
+    fork_ref_m: float
+    longitudinal: bool = True
+    last_tyre_loads_n: tuple[float, float] = (0.0, 0.0)
+    last_mode: tuple = ()
+
+    def __post_init__(self) -> None:
+        p = self.p
+        self.k_rear_n_m_per_rad = p.stiffness_rear_susp_n_per_m * p.swing_arm_length_m**2
+        self.l2 = p.swing_arm_length_m**2
+        self.cos_caster, self.sin_caster = math.cos(p.caster_rad), math.sin(p.caster_rad)
+        self.r0_rear = p.radius_rear_m + self.preload.rear_tyre_n / p.stiffness_rear_tyre_n_per_m
+        self.r0_front = p.radius_front_m + self.preload.front_tyre_n / p.stiffness_front_tyre_n_per_m
+
+    def _tyre(self, z, zdot, road, road_rate, r0, k, c) -> float:
+        delta = r0 - (z - road)
+        if delta <= 0.0:
+            return 0.0
+        return max(0.0, k * delta - c * (zdot - road_rate))
+
+    def generalized(self, q, v, road: tuple[float, float, float, float]) -> np.ndarray:
+        """Q (10,) without gravity; road = (z_rear, ż_rear, z_front, ż_front).
+
+        Scalar arithmetic on lists: this runs several times per time step.
+        """
+        p = self.p
+        q, v = q[:10].tolist(), v[:10].tolist()
+        Q = [0.0] * 10
+        nr = self._tyre(q[Z31], v[Z31], road[0], road[1], self.r0_rear,
+                        p.stiffness_rear_tyre_n_per_m, p.damping_rear_tyre_n_s_per_m)
+        nf = self._tyre(q[Z34], v[Z34], road[2], road[3], self.r0_front,
+                        p.stiffness_front_tyre_n_per_m, p.damping_front_tyre_n_s_per_m)
+        self.last_tyre_loads_n = (nr, nf)
+        Q[Z31] += nr
+        Q[Z34] += nf
+        if self.longitudinal:
+            for x, th, r, n, tyre in ((X31, TH31, p.radius_rear_m, nr, p.tyre_rear),
+                                      (X34, TH34, p.radius_front_m, nf, p.tyre_front)):
+                if n > 0.0:
+                    slip = -(v[x] + r * v[th]) / max(abs(v[x]), V_SLIP_MIN_M_S)
+                    s_n = magic_formula(tyre, slip, n)
+                    Q[x] += s_n
+                    Q[th] += r * s_n
+        # rear: torque on ψ = θ33 - angle(G31 → P32) (Eq. 6.29)
+        s, c = q[S33], q[C33]
+        dx, dz = q[X32] - q[X31], q[Z32] - q[Z31]
+        rho2, n2 = dx * dx + dz * dz, s * s + c * c
+        gs, gc, gx, gz = c / n2, -s / n2, dz / rho2, -dx / rho2
+        rate = gs * v[S33] + gc * v[C33] + gx * (v[X32] - v[X31]) + gz * (v[Z32] - v[Z31])
+        psi = math.atan2(s, c) - math.atan2(dz, dx)
+        rear_compressing = rate > 0
+        cr = p.damping_rear_compression_n_s_per_m if rear_compressing else p.damping_rear_extension_n_s_per_m
+        tq = (self.k_rear_n_m_per_rad * (psi - self.psi_ref) + self.preload.rear_torque_n_m
+              + cr * self.l2 * rate)
+        Q[S33] -= tq * gs; Q[C33] -= tq * gc
+        Q[X32] -= tq * gx; Q[X31] += tq * gx; Q[Z32] -= tq * gz; Q[Z31] += tq * gz
+        # front: force along the steering axis on t = P32G34 · â (Eq. 6.31)
+        ce, se = self.cos_caster, self.sin_caster
+        px, pz = c * ce - s * se, s * ce + c * se
+        ex, ez = q[X34] - q[X32], q[Z34] - q[Z32]
+        g_s, g_c = -ex * ce - ez * se, -ex * se + ez * ce
+        rate = (-pz * (v[X34] - v[X32]) + px * (v[Z34] - v[Z32]) + g_s * v[S33] + g_c * v[C33])
+        t = -ex * pz + ez * px
+        cf = p.damping_front_compression_n_s_per_m if rate > 0 else p.damping_front_extension_n_s_per_m
+        fs = (p.stiffness_front_susp_n_per_m * (t - self.fork_ref_m) + self.preload.front_force_n
+              + cf * rate)
+        Q[X34] += fs * pz; Q[X32] -= fs * pz; Q[Z34] -= fs * px; Q[Z32] += fs * px
+        Q[S33] -= fs * g_s; Q[C33] -= fs * g_c
+        self.last_mode = (rear_compressing, rate > 0, self._bucket(nr, self.preload.rear_tyre_n),
+                          self._bucket(nf, self.preload.front_tyre_n))
+        return np.array(Q)
+
+    @staticmethod
+    def _bucket(load_n: float, static_n: float) -> int:
+        """Tyre regime for the integrator's iteration matrix: airborne (-1) or the
+        load in halves of the static load (the slip stiffness scales with it)."""
+        if load_n <= 0.0:
+            return -1
+        return int(2.0 * load_n / static_n + 0.5) if static_n > 0 else 0
+
+    def potential_j(self, q, road: tuple[float, float, float, float]) -> float:
+        """Elastic energy of tyres and suspensions (with the preloads' linear terms)."""
+        p = self.p
+        e = 0.0
+        for z, r0, k, zr in ((q[Z31], self.r0_rear, p.stiffness_rear_tyre_n_per_m, road[0]),
+                             (q[Z34], self.r0_front, p.stiffness_front_tyre_n_per_m, road[2])):
+            d = r0 - (z - zr)
+            e += 0.5 * k * d * d if d > 0 else 0.0
+        dpsi = swing_angle(q)[0] - self.psi_ref
+        e += 0.5 * self.k_rear_n_m_per_rad * dpsi**2 + self.preload.rear_torque_n_m * dpsi
+        dt = fork_coordinate(q, p.caster_rad)[0] - self.fork_ref_m
+        e += 0.5 * p.stiffness_front_susp_n_per_m * dt**2 + self.preload.front_force_n * dt
+        return e

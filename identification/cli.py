@@ -1,0 +1,142 @@
+"""``humanvib fit``: fit a model's parameters to measured curves (issue 3, item 7).
+
+    humanvib fit --model fe-standing --subject us50m --curve nams.csv \\
+        --curve head.csv:tr:1 --method hybrid --seed 0 --json
+
+``--curve FILE[:quantity[:node]]`` (quantity nams | am | dpmi | tr, default
+nams). ``--json`` prints the whole result; ``--out FILE`` writes the fitted
+parameter set alone (the core's format, usable as ``humanvib frf --params FILE``).
+"""
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+
+from models import reference
+from models.errors import ModelInputError
+from models.model import OUTPUTS
+from models.params import MODELS
+
+from .curves import PHASE_UNITS, Curve
+from .fit import fit
+from .methods import METHODS
+from .objectives import KINDS
+
+
+def parse_curve(spec: str, phase_unit: str) -> Curve:
+    parts = spec.split(":")
+    if len(parts) > 3 or not parts[0]:
+        raise ModelInputError(f"--curve must be FILE[:quantity[:node]], got {spec!r}", field="curve")
+    quantity = parts[1] if len(parts) > 1 and parts[1] else "nams"
+    if quantity not in OUTPUTS:
+        raise ModelInputError(f"--curve {spec!r}: quantity must be one of {', '.join(OUTPUTS)}, "
+                              f"got {quantity!r}", field="curve")
+    node = parts[2] if len(parts) > 2 else None
+    return Curve.from_csv(Path(parts[0]), quantity=quantity, node=node, phase_unit=phase_unit)
+
+
+def parse_assignment(text: str, option: str) -> tuple[str, str]:
+    name, sep, value = text.partition("=")
+    if not sep or not name or not value:
+        raise ModelInputError(f"{option} must be NAME=VALUE, got {text!r}", field=option)
+    return name.strip(), value.strip()
+
+
+def _float(text: str, option: str) -> float:
+    try:
+        return float(text)
+    except ValueError:
+        raise ModelInputError(f"{option}: {text!r} is not a number", field=option) from None
+
+
+def parse_bounds(items: list[str]) -> dict[str, tuple[float, float]]:
+    out = {}
+    for item in items:
+        name, value = parse_assignment(item, "--bounds")
+        lo, sep, hi = value.partition(":")
+        if not sep:
+            raise ModelInputError(f"--bounds must be NAME=MIN:MAX, got {item!r}", field="--bounds")
+        out[name] = (_float(lo, "--bounds"), _float(hi, "--bounds"))
+    return out
+
+
+def parse_order(items: list[str]) -> list[tuple[str, str]]:
+    out = []
+    for item in items:
+        a, sep, b = item.partition("<=")
+        if not sep or not a.strip() or not b.strip():
+            raise ModelInputError(f"--order must be NAME<=NAME, got {item!r}", field="--order")
+        out.append((a.strip(), b.strip()))
+    return out
+
+
+def _progress_bar():
+    """A tqdm bar on a terminal, else nothing (no bar in logs or pipes)."""
+    if not sys.stderr.isatty():
+        return None, lambda: None
+    from tqdm import tqdm
+    bar = tqdm(total=1000, file=sys.stderr, desc="fit", bar_format="{l_bar}{bar}| {postfix}")
+
+    def update(fraction: float, best: float) -> None:
+        bar.n = int(round(1000 * fraction))
+        bar.set_postfix_str(f"best objective {best:.4g}")
+    return update, bar.close
+
+
+def _summary(result) -> str:
+    lines = [f"method {result.method}, seed {result.seed}: objective {result.objective:.6g}, "
+             f"{result.evaluations} evaluations, {result.iterations} iterations, "
+             f"{result.wall_time_s:.1f} s"]
+    for label, rms in zip(result.curve_labels, result.rms_error):
+        lines.append(f"  rms error {label}: {rms:.4g}")
+    lines.append(f"  {'parameter':<26}{'value':>14}{'se(ln)':>10}")
+    for n, v, se in zip(result.names, result.values, result.standard_errors):
+        flag = "  undetermined" if n in result.undetermined else ""
+        lines.append(f"  {n:<26}{v:>14.6g}{se:>10.3g}{flag}")
+    return "\n".join(lines)
+
+
+def _fit(args) -> int:
+    curves = [parse_curve(c, args.phase_unit) for c in args.curve]
+    fix = {n: _float(v, "--fix") for n, v in (parse_assignment(t, "--fix") for t in args.fix)}
+    start = reference.parameter_set(args.start) if args.start else None
+    update, close = _progress_bar()
+    try:
+        result = fit(args.model, reference.subject(args.subject), curves, method=args.method,
+                     seed=args.seed, vary=args.vary or None, fix=fix or None,
+                     bounds=parse_bounds(args.bounds) or None,
+                     max_evaluations=args.max_evaluations, objective=args.objective,
+                     curve_weights=args.curve_weight or None, start=start, progress=update,
+                     order=parse_order(args.order))
+    finally:
+        close()
+    if args.out:
+        Path(args.out).write_text(json.dumps(result.parameter_set.to_json(), indent=2) + "\n")
+    print(json.dumps(result.to_json(), indent=2) if args.json else _summary(result))
+    return 0
+
+
+def register(subparsers) -> None:
+    p = subparsers.add_parser("fit", help="fit parameters to measured NAMS/AM/DPMI/TR curves")
+    p.add_argument("--model", required=True, choices=MODELS)
+    p.add_argument("--subject", required=True, help="reference subject name or JSON file")
+    p.add_argument("--curve", action="append", required=True, metavar="FILE[:quantity[:node]]",
+                   help="measured curve CSV (repeat for a joint fit)")
+    p.add_argument("--method", default="hybrid", choices=METHODS)
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--vary", nargs="+", default=[], metavar="NAME",
+                   help="parameters to fit (names or patterns such as '*.E_pa')")
+    p.add_argument("--fix", action="append", default=[], metavar="NAME=VALUE")
+    p.add_argument("--bounds", action="append", default=[], metavar="NAME=MIN:MAX")
+    p.add_argument("--order", action="append", default=[], metavar="NAME<=NAME")
+    p.add_argument("--start", help="start parameter set (reference name or JSON file)")
+    p.add_argument("--max-evaluations", type=int, default=None)
+    p.add_argument("--objective", default="thesis", choices=KINDS)
+    p.add_argument("--curve-weight", type=float, action="append", default=[],
+                   help="one weight per --curve, in order")
+    p.add_argument("--phase-unit", default="deg", choices=PHASE_UNITS,
+                   help="unit of a plain 'phase' column")
+    p.add_argument("--json", action="store_true", help="print the whole result as JSON")
+    p.add_argument("--out", metavar="FILE", help="write the fitted parameter set to FILE")
+    p.set_defaults(func=_fit)

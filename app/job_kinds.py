@@ -94,7 +94,13 @@ def default_evaluations(method: str) -> int:
 
 def ride(spec: dict, progress: Callable, should_cancel: Callable):
     from .rides import run_ride
-    return run_ride(spec, progress=progress, should_cancel=should_cancel), None
+
+    # run_ride reports (fraction, simulated_s) and ends early, flagged, when cancelled.
+    result = run_ride(spec, progress=lambda fraction, _simulated_s: progress(fraction, None),
+                      should_cancel=should_cancel)
+    if result.get("cancelled"):
+        raise JobStopped()
+    return result, None
 
 
 KINDS: dict[str, Callable] = {"frf-batch": frf_batch, "calibration": calibration, "ride": ride}

@@ -1,6 +1,7 @@
 """The FastAPI application: ``create_app(settings)``; ``uvicorn app.main:app`` reads the environment."""
 from __future__ import annotations
 
+import importlib.util
 import logging
 import traceback
 from contextlib import asynccontextmanager
@@ -56,11 +57,8 @@ def create_app(settings: Settings | None = None, *, start_engine: bool = True) -
 
     for module in (health, subjects, frf, curves, jobs, parameter_sets):
         app.include_router(module.router)
-    try:
+    if importlib.util.find_spec("app.rides") is not None:   # the motorcycle ride, when present
         from .routers import rides
-    except ImportError as exc:                         # app/rides.py not there yet
-        log.info("rides endpoint disabled: %s", exc)
-    else:
         app.include_router(rides.router)
     return app
 

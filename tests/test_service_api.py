@@ -310,3 +310,17 @@ def test_users_cannot_see_each_others_things(service, alice, bob):
     r = bob.post("/v1/frf", json={"parameter_set": ps_id, "frequency_hz": [1.0]})
     assert r.status_code == 404 and r.json() == {"detail": f"parameter set {ps_id!r} not found"}
     assert alice.post("/v1/frf", json={"parameter_set": ps_id, "frequency_hz": [1.0]}).status_code == 200
+
+
+# ---------------------------------------------------------------------- rides
+def test_ride_job(alice):
+    pytest.importorskip("app.rides", reason="app/rides.py (the motorcycle ride) is not in the tree")
+    r = alice.post("/v1/rides", json={"speed_m_s": 15, "road": "iso8608:C", "duration_s": 2, "seed": 1})
+    assert r.status_code == 202, r.text
+    job = wait_for_jobs(alice, [r.json()["id"]])[r.json()["id"]]
+    assert job["state"] == "succeeded" and job["kind"] == "ride", job["error"]
+    assert job["result"]["simulated_s"] == pytest.approx(2.0, abs=0.01)
+    r = alice.post("/v1/rides", json={"speed_m_s": 15, "road": "iso8608:C", "duration_s": 2, "subject": "x.json"})
+    assert r.status_code == 404 and r.json() == {"detail": "reference subject 'x.json' not found"}
+    r = alice.post("/v1/rides", json={"speed_m_s": 15, "road": "cobbles", "duration_s": 2})
+    assert r.status_code == 422 and isinstance(r.json()["detail"], str)

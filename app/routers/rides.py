@@ -12,12 +12,12 @@ from models.motorcycle.road import parse_road
 from .. import resolve
 from ..deps import CurrentUser, EngineDep, SessionDep, SettingsDep
 from ..rides import normalise
-from ..schemas.common import Name, Strict
+from ..schemas.common import ERRORS, NOT_FOUND, Name, Strict
 from ..schemas.jobs import JobOut
 from ..submission import create_job
 from .jobs import ACCEPTED, accepted
 
-router = APIRouter(prefix="/v1/rides", tags=["rides"])
+router = APIRouter(prefix="/v1/rides", tags=["rides"], responses={**ERRORS, **NOT_FOUND})
 
 
 class RideIn(Strict):

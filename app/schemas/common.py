@@ -23,8 +23,16 @@ class ErrorOut(BaseModel):
     detail: str
 
 
-ERRORS = {401: {"model": ErrorOut, "description": "Missing or invalid API key"},
-          422: {"description": "Invalid request (validation detail list, or the core's message)"}}
+class InvalidOut(BaseModel):
+    """422: pydantic's list of field errors, or the core's message as one string."""
+
+    detail: str | list[dict[str, Any]]
+
+
+ERRORS = {400: {"model": ErrorOut, "description": "The body is not parseable (e.g. malformed JSON)"},
+          401: {"model": ErrorOut, "description": "Missing or invalid API key"},
+          413: {"model": ErrorOut, "description": "Request body over the size limit"},
+          422: {"model": InvalidOut, "description": "Invalid request: field errors, or the core's message"}}
 NOT_FOUND = {404: {"model": ErrorOut, "description": "No such resource for this user"}}
 
 _cm = Annotated[float, Field(gt=0, le=500, allow_inf_nan=False)]

@@ -51,3 +51,12 @@ def test_run_ride_progress_and_cancel():
         run_ride({"speed_m_s": -1, "road": "iso8608:B", "duration_s": 1})
     with pytest.raises(ModelInputError, match="unknown key"):
         run_ride({"speed_m_s": 1, "road": "iso8608:B", "duration_s": 1, "spead": 2})
+
+
+def test_cli_sweep_rigid_vs_flexible(capsys):
+    assert main(["ride", "--speed-m-s", "15", "--sweep-hz", "2:5:2", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["frequency_hz"] == [2.0, 5.0]
+    assert set(out["rigid"]) == {"frame_cg", "frame_pitch", "seat"}
+    assert set(out["flexible"]) == {"frame_cg", "frame_pitch", "seat", "head"}
+    assert out["max_constraint_residual"] < 1e-8

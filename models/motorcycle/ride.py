@@ -43,8 +43,10 @@ def simulate(model: RideModel, road, speed_m_s: float, duration_s: float, *,
              step_s: float = DEFAULT_STEP_S, scheme: GeneralizedAlpha = GeneralizedAlpha(),
              q0=None, v0=None, progress=None, should_cancel=None) -> RideResult:
     for name, val in (("speed_m_s", speed_m_s), ("duration_s", duration_s), ("step_s", step_s)):
-        if not (np.isfinite(val) and val >= (0 if name == "speed_m_s" else 1e-12)):
-            raise ModelInputError(f"{name} must be a finite number > 0, got {val}", field=name)
+        low = 0.0 if name == "speed_m_s" else 1e-12
+        if not (np.isfinite(val) and val >= low):
+            op = ">= 0" if name == "speed_m_s" else "> 0"
+            raise ModelInputError(f"{name} must be a finite number {op}, got {val}", field=name)
     n_steps = int(round(duration_s / step_s))
     if n_steps < 1:
         raise ModelInputError(f"duration_s ({duration_s}) must cover at least one step of {step_s} s",

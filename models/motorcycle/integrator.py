@@ -148,8 +148,8 @@ def integrate(mass: np.ndarray, force: Callable, constraints: Callable, velocity
                 if key != active:            # damper direction / tyre regime changed
                     if key not in cache:
                         cache[key] = iteration_inverse(state[0], state[1], k)
+                        theta, prev = 1.0, np.inf    # a cached regime keeps its contraction
                     active, S_inv = key, cache[key]
-                    theta, prev = 1.0, np.inf
                 y = S_inv @ r
                 X = S_inv[:, :nc] @ J[:, :nc].T
                 dl = _solve3(J[:, :nc] @ X[:nc], phi - J[:, :nc] @ y[:nc])

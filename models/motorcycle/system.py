@@ -46,11 +46,16 @@ class RideModel:
         return self.mass.shape[0]
 
     def generalized_force(self, q, v, road) -> np.ndarray:
-        Q = self.gravity_n.copy()
+        if self.rider is None:
+            Q = self.gravity_n.copy()
+        else:                        # Q_g - K_r (Q - Q_ref) - C_r Q̇, constant part folded
+            Q = self._rider_constant - self.rider.stiffness @ q - self.rider.damping @ v
         Q[:N_COORDS] += self.forces.generalized(q, v, road)
-        if self.rider is not None:
-            Q -= self.rider.stiffness @ (q - self.q_ref) + self.rider.damping @ v
         return Q
+
+    def __post_init__(self) -> None:
+        if self.rider is not None:
+            self._rider_constant = self.gravity_n + self.rider.stiffness @ self.q_ref
 
     def tangent(self, q, v, road) -> tuple[np.ndarray, np.ndarray]:
         """K_t = -∂F/∂Q, C_t = -∂F/∂Q̇: finite differences on the 10 natural

@@ -5,12 +5,14 @@ batch and tells the values back (optuna's ask-and-tell interface), so the
 population is still a single ParameterBatch. Order constraints enter as a
 penalty, PENALTY per unit of violation (ln a - ln b), since the sampler has no
 constraint handling of its own. Needs the ``cmaes`` package, which optuna's
-sampler imports.
+sampler imports. The search starts at the start set's point (x0) with
+optuna's default step (1/6 of the unit box).
 """
 from __future__ import annotations
 
 import logging
 import math
+import warnings
 
 import numpy as np
 import optuna
@@ -29,20 +31,24 @@ def popsize(n_var: int) -> int:
     return 2 * (4 + int(3 * math.log(n_var)))
 
 
-def _sampler(seed: int, n_var: int):
+def _sampler(seed: int, start_u: np.ndarray):
     try:
         import cmaes  # noqa: F401  (optuna's CmaEsSampler needs it)
     except ModuleNotFoundError:
         raise ModelInputError("method cmaes needs the 'cmaes' package (pip install cmaes)",
                               field="method") from None
-    return optuna.samplers.CmaEsSampler(seed=seed, popsize=popsize(n_var),
-                                        warn_independent_sampling=False)
+    with warnings.catch_warnings():            # x0 is deprecated in optuna 4.9 but still works
+        warnings.simplefilter("ignore", FutureWarning)
+        return optuna.samplers.CmaEsSampler(
+            seed=seed, popsize=popsize(len(start_u)), warn_independent_sampling=False,
+            x0={f"u{j}": float(v) for j, v in enumerate(start_u)})
 
 
 def run(monitor: Monitor, *, budget: int, seed: int, keep: int = 1) -> StageOutcome:
     n = monitor.space.size
     optuna.logging.set_verbosity(logging.WARNING)
-    study = optuna.create_study(sampler=_sampler(seed, n), direction="minimize")
+    start_u = monitor.space.to_unit(monitor.space.start_values)
+    study = optuna.create_study(sampler=_sampler(seed, start_u), direction="minimize")
     dists = {f"u{j}": FloatDistribution(0.0, 1.0) for j in range(n)}
     generations = 0
     seen_u, seen_f = [], []

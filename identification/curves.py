@@ -154,9 +154,10 @@ def _numeric(table: pd.DataFrame, origin: str, column: str) -> np.ndarray:
     bad = np.flatnonzero(~np.isfinite(values))
     if bad.size:
         raw = table[column].iloc[bad[0]]
+        shown = repr(raw) if isinstance(raw, str) else str(raw)
         raise ModelInputError(
             f"curve {origin}: column {column!r} row {bad[0]} must be a finite number, "
-            f"got {raw!r}", field=column)
+            f"got {shown}", field=column)
     return values
 
 

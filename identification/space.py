@@ -122,8 +122,8 @@ class ParameterSpace:
         start_values = np.array([N.value_in(base, slots[n]) for n in chosen])
         space = cls(model, start, tuple(chosen), lo_hi[:, 0], lo_hi[:, 1], start_values,
                     base, slots, tuple((str(a), str(b)) for a, b in order))
-        space._check_start()
         space._check_order()
+        space._check_start()
         return space
 
     # --------------------------------------------------------------- scaling

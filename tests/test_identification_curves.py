@@ -1,0 +1,87 @@
+"""Measured curves: reading every accepted CSV form, and every rejection (issue 3, item 1)."""
+import numpy as np
+import pytest
+
+from identification import Curve
+from models.errors import ModelInputError
+
+F = [1.0, 2.0, 3.0, 4.0, 5.0]
+
+
+def _csv(header: str, rows) -> str:
+    return header + "\n" + "\n".join(",".join(str(v) for v in r) for r in rows) + "\n"
+
+
+def test_the_frf_csv_format_is_a_curve_as_it_stands(tmp_path):
+    h = np.array([1.0, 1.2 - 0.1j, 1.5 - 0.6j, 0.9 - 0.9j, 0.5 - 0.7j])
+    rows = [(f, v.real, v.imag, abs(v), np.degrees(np.angle(v))) for f, v in zip(F, h)]
+    path = tmp_path / "nams.csv"
+    path.write_text(_csv("frequency_hz,real,imag,modulus,phase_deg", rows))
+    c = Curve.from_csv(path)
+    assert c.quantity == "nams" and c.node is None and c.name == "nams"
+    np.testing.assert_allclose(c.value, h, rtol=1e-12)
+    np.testing.assert_array_equal(c.weight, np.ones(5))
+
+
+@pytest.mark.parametrize("header, phase, unit", [
+    ("frequency_hz,modulus,phase_deg", 30.0, "deg"),
+    ("frequency_hz,modulus,phase_rad", np.pi / 6, "deg"),     # the column name decides
+    ("frequency_hz,modulus,phase", np.pi / 6, "rad"),
+    ("frequency_hz,modulus,phase", 30.0, "deg"),
+])
+def test_modulus_and_phase_in_either_unit(header, phase, unit):
+    c = Curve.from_csv(_csv(header, [(f, 2.0, phase) for f in F]), phase_unit=unit)
+    np.testing.assert_allclose(c.value, 2.0 * np.exp(1j * np.pi / 6), rtol=1e-12)
+
+
+def test_real_imag_with_weights_and_a_tr_node():
+    c = Curve.from_csv(_csv("frequency_hz,real,imag,weight", [(f, 1.0, -f, 0.5) for f in F]),
+                       quantity="tr", node=1)
+    assert c.node == "1" and c.label == "tr@1"
+    np.testing.assert_allclose(c.value, 1.0 - 1j * np.array(F))
+    np.testing.assert_allclose(c.weight, 0.5)
+
+
+@pytest.mark.parametrize("text, message", [
+    (_csv("frequency_hz,modulus", [(f, 1.0) for f in F]), "needs a phase column"),
+    (_csv("frequency_hz,real", [(f, 1.0) for f in F]), "needs columns 'modulus'"),
+    (_csv("freq,modulus,phase_deg", [(f, 1.0, 0.0) for f in F]), "unknown column(s) 'freq'"),
+    (_csv("frequency_hz,modulus,phase_deg,colour", [(f, 1, 0, 2) for f in F]), "unknown column"),
+    (_csv("modulus,phase_deg", [(1.0, 0.0)] * 5), "missing column 'frequency_hz'"),
+    (_csv("frequency_hz,modulus,phase_deg", [(1, 1, 0), (2, "nan", 0), (3, 1, 0), (4, 1, 0), (5, 1, 0)]),
+     "column 'modulus' row 1 must be a finite number"),
+    (_csv("frequency_hz,modulus,phase_deg", [(1, 1, 0), (2, "inf", 0), (3, 1, 0), (4, 1, 0), (5, 1, 0)]),
+     "must be a finite number, got inf"),
+    (_csv("frequency_hz,modulus,phase_deg", [(f, 1, "x") for f in F]), "phase_deg' row 0"),
+    (_csv("frequency_hz,modulus,phase_deg", [(1, 1, 0), (3, 1, 0), (2, 1, 0), (4, 1, 0), (5, 1, 0)]),
+     "strictly increasing, got 2.0 after 3.0 at row 2"),
+    (_csv("frequency_hz,modulus,phase_deg", [(1, 1, 0), (1, 1, 0), (2, 1, 0), (4, 1, 0), (5, 1, 0)]),
+     "strictly increasing"),
+    (_csv("frequency_hz,modulus,phase_deg", [(f - 1, 1, 0) for f in F]), "must be > 0 Hz, got 0.0"),
+    (_csv("frequency_hz,modulus,phase_deg", [(-f, 1, 0) for f in F]), "must be > 0 Hz"),
+    (_csv("frequency_hz,modulus,phase_deg", [(f, 1, 0) for f in F[:4]]), "at least 5 points, got 4"),
+    (_csv("frequency_hz,modulus,phase_deg", [(f, -1, 0) for f in F]), "'modulus' row 0 must be >= 0"),
+    (_csv("frequency_hz,modulus,phase_deg,phase_rad", [(f, 1, 0, 0) for f in F]), "one phase column"),
+    (_csv("frequency_hz,real,imag,weight", [(f, 1, 0, -1) for f in F]), "weight must be >= 0"),
+    ("frequency_hz,modulus,phase_deg\n", "at least 5 points, got 0"),
+])
+def test_rejections_name_the_column_and_value(text, message):
+    with pytest.raises(ModelInputError) as err:
+        Curve.from_csv(text)
+    assert message in str(err.value)
+
+
+@pytest.mark.parametrize("unit", ["grad", "", None, "degrees"])
+def test_a_phase_unit_that_is_not_deg_or_rad_is_rejected(unit):
+    text = _csv("frequency_hz,modulus,phase", [(f, 1.0, 0.0) for f in F])
+    with pytest.raises(ModelInputError, match="phase_unit must be 'deg' or 'rad'"):
+        Curve.from_csv(text, phase_unit=unit)
+
+
+def test_a_missing_file_and_a_wrong_quantity_or_node():
+    with pytest.raises(ModelInputError, match="does not exist"):
+        Curve.from_csv("/no/such/curve.csv")
+    with pytest.raises(ModelInputError, match="quantity must be one of"):
+        Curve("acceleration", np.array(F), np.ones(5))
+    with pytest.raises(ModelInputError, match="only for quantity 'tr'"):
+        Curve("nams", np.array(F), np.ones(5), node="1")

@@ -1,0 +1,91 @@
+"""The 20-parameter FE standing fit on synthetic data, every method (issue 3).
+
+Truth: thesis-4.3 with each of the 20 group values multiplied by a factor in
+[1/1.5, 1.5] (seed 2019); start: thesis-4.3 itself. Data: noise-free NAMS and
+head (node 1) and shoulder (node 3) transmissibility at 40 frequencies,
+0.5-20 Hz. "worst det." is the largest relative error over the parameters the
+uncertainty report calls determined. The last row repeats ``hybrid`` from an
+uninformed start (E = E_G, eta = 1e5 Pa s everywhere). Then objective evaluations per second:
+one batch call for a GA population against a loop of single evaluations.
+"""
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from identification import Curve, fit
+from identification.objectives import Objective
+from identification.space import ParameterSpace
+from models import reference
+from models.model import VibratoryModel
+from models.params import E_G_PA
+
+METHODS = ("hybrid", "ipopt", "ga", "jaya", "cmaes")
+F_HZ = np.linspace(0.5, 20.0, 40)
+POPULATION = 200
+
+
+def problem():
+    subject = reference.subject("us50m")
+    model = VibratoryModel.of("fe-standing", subject)
+    start = reference.parameter_set("thesis-4.3")
+    space = ParameterSpace.build("fe-standing", start)
+    rng = np.random.default_rng(2019)
+    x_true = space.start_values * np.exp(rng.uniform(-1, 1, space.size) * np.log(1.5))
+    truth = space.parameter_set(x_true)
+    curves = [Curve("nams", F_HZ, model.response(truth, F_HZ, "nams"))] + [
+        Curve("tr", F_HZ, model.response(truth, F_HZ, "tr", n), node=n) for n in ("1", "3")]
+    return subject, model, space, x_true, curves
+
+
+def uninformed_start(space):
+    """E = E_G and eta = 1e5 Pa s in every segment: a start that knows nothing."""
+    return space.parameter_set(np.where([n.endswith(".E_pa") for n in space.names], E_G_PA, 1e5))
+
+
+def method_row(method, subject, space, x_true, curves, start=None, label=None) -> dict:
+    r = fit("fe-standing", subject, curves, method=method, seed=0, start=start)
+    err = np.abs(r.values / x_true - 1)
+    det = [i for i, n in enumerate(r.names) if n not in r.undetermined]
+    return {"method": label or method, "wall_time_s": r.wall_time_s, "evaluations": r.evaluations,
+            "objective": r.objective, "rms_error": max(r.rms_error),
+            "n_determined": len(det), "worst_error_determined": float(err[det].max()) if det else None}
+
+
+def throughput(model, space, curves) -> dict:
+    obj = Objective.of(model, curves)
+    rng = np.random.default_rng(0)
+    X = space.from_unit(rng.random((POPULATION, space.size)))
+    t = time.perf_counter()
+    batch_values = obj.values(space.batch(X))
+    t_batch = time.perf_counter() - t
+    t = time.perf_counter()
+    loop_values = np.array([obj.values(space.batch(x[None, :]))[0] for x in X])
+    t_loop = time.perf_counter() - t
+    assert np.allclose(batch_values, loop_values, rtol=1e-10)
+    return {"batch_evals_per_s": POPULATION / t_batch, "loop_evals_per_s": POPULATION / t_loop,
+            "speedup": t_loop / t_batch}
+
+
+def main() -> dict:
+    subject, model, space, x_true, curves = problem()
+    rows = [method_row(m, subject, space, x_true, curves) for m in METHODS]
+    rows.append(method_row("hybrid", subject, space, x_true, curves, uninformed_start(space),
+                           "hybrid*"))
+    print(f"{'method':<9}{'wall s':>8}{'evals':>9}{'objective':>12}{'rms err':>11}"
+          f"{'det.':>6}{'worst det.':>12}")
+    for r in rows:
+        worst = "n/a" if r["worst_error_determined"] is None else f"{r['worst_error_determined']:.2e}"
+        print(f"{r['method']:<9}{r['wall_time_s']:>8.1f}{r['evaluations']:>9d}{r['objective']:>12.3e}"
+              f"{r['rms_error']:>11.2e}{r['n_determined']:>6d}{worst:>12}")
+    print("hybrid*: from the uninformed start E = E_G, eta = 1e5 Pa s instead of thesis-4.3")
+    tp = throughput(model, space, curves)
+    print(f"objective evaluations per second (3 curves, 40 frequencies): batch of {POPULATION} "
+          f"{tp['batch_evals_per_s']:.0f}/s, one at a time {tp['loop_evals_per_s']:.0f}/s, "
+          f"ratio {tp['speedup']:.1f}x")
+    return {"methods": rows, "throughput": tp}
+
+
+if __name__ == "__main__":
+    main()

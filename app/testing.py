@@ -60,10 +60,19 @@ class ServiceProcess:
         return subprocess.run([sys.executable, "-m", "app.cli", *args], cwd=ROOT, env=self.environ(),
                               capture_output=True, text=True, timeout=120)
 
-    def create_user(self, name: str) -> str:
-        done = self.cli("users", "create", name)
-        assert done.returncode == 0, done.stderr
-        return done.stdout.strip()
+    def create_user(self, name: str, *, via_cli: bool = False) -> str:
+        """A new user's key: through `humanvib users create`, or straight in the database (faster)."""
+        if via_cli:
+            done = self.cli("users", "create", name)
+            assert done.returncode == 0, done.stderr
+            return done.stdout.strip()
+        from .db import create_schema, sessions
+        from .security import create_user
+        from .settings import Settings
+        Session = sessions(Settings(data_dir=self.data_dir, database_url=self.database_url).resolved_database_url)
+        create_schema(Session.kw["bind"])
+        with Session() as s:
+            return create_user(s, name)[1]
 
     def start(self, timeout_s: float = 90) -> "ServiceProcess":
         self.data_dir.mkdir(parents=True, exist_ok=True)

@@ -28,7 +28,7 @@ def service(request, tmp_path_factory):
 
 @pytest.fixture(scope="module")
 def alice(service):
-    return service.client(service.create_user("alice"))
+    return service.client(service.create_user("alice", via_cli=True))
 
 
 @pytest.fixture(scope="module")
@@ -182,7 +182,7 @@ def test_upload_size_limit(alice):
 def test_active_jobs_per_user_limit_and_cancel(service):
     carol = service.client(service.create_user("carol"))
     slow = {"items": [{"grid": {"start_hz": 0.1, "stop_hz": 200, "step_hz": 0.1}, "model": "fe-seated",
-                       "parameter_set": "thesis-5.4"}] * 100}
+                       "parameter_set": "thesis-5.4"}] * 40}
     ids = [carol.post("/v1/frf/batch", json=slow).json()["id"] for _ in range(3)]
     r = carol.post("/v1/frf/batch", json=slow)
     assert r.status_code == 429
@@ -324,3 +324,16 @@ def test_ride_job(alice):
     assert r.status_code == 404 and r.json() == {"detail": "reference subject 'x.json' not found"}
     r = alice.post("/v1/rides", json={"speed_m_s": 15, "road": "cobbles", "duration_s": 2})
     assert r.status_code == 422 and isinstance(r.json()["detail"], str)
+
+
+# ------------------------------------------------------------------- settings
+def test_settings_refuse_laptop_defaults_in_production():
+    from pydantic import ValidationError
+    from app.settings import Settings
+    with pytest.raises(ValidationError, match="HUMANVIB_ENV=production needs HUMANVIB_DATABASE_URL or "
+                                              "HUMANVIB_DATA_DIR; refusing to create a database in the working directory"):
+        Settings.from_env({"HUMANVIB_ENV": "production"})
+    with pytest.raises(ValidationError, match="HUMANVIB_DEBUG=1 shows tracebacks"):
+        Settings.from_env({"HUMANVIB_ENV": "production", "HUMANVIB_DATA_DIR": "/srv", "HUMANVIB_DEBUG": "1"})
+    s = Settings.from_env({"HUMANVIB_ENV": "production", "HUMANVIB_DATABASE_URL": "postgresql://u@db/hv"})
+    assert s.resolved_database_url == "postgresql+psycopg://u@db/hv"

@@ -153,7 +153,7 @@ def run_job(job_id: str) -> str:
         if monitor.stop_reason == "wall-time":
             _finish(Session, job_id, "failed", error=(
                 f"job exceeded its wall-time limit of {job.wall_time_limit_s:g} s "
-                f"(HUMANVIB_JOB_WALL_TIME_S); ask for fewer evaluations"))
+                f"(HUMANVIB_JOB_WALL_TIME_S)"))
         elif monitor.stop_reason == "cancelled" or isinstance(exc, JobStopped) \
                 or type(exc).__name__ == "FitCancelled":
             _finish(Session, job_id, "cancelled")      # no-op when cancel already set the state

@@ -104,8 +104,25 @@ class Curve:
             raise ModelInputError(
                 f"phase_unit must be 'deg' or 'rad', got {phase_unit!r}", field="phase_unit")
         table, origin = _read_table(source)
+        return cls._from_table(table, origin, quantity, node, phase_unit)
+
+    @classmethod
+    def from_csv_text(cls, text: str, *, quantity: str = "nams", node: str | None = None,
+                      phase_unit: str = "deg", origin: str = "upload") -> "Curve":
+        """Read a curve from CSV text only: the text is never taken for a file path
+        (the service's uploads come through here)."""
+        if phase_unit not in PHASE_UNITS:
+            raise ModelInputError(
+                f"phase_unit must be 'deg' or 'rad', got {phase_unit!r}", field="phase_unit")
+        if not isinstance(text, str):
+            raise ModelInputError(f"curve {origin}: CSV text expected, got {type(text).__name__}",
+                                  field="curve")
+        return cls._from_table(_parse(io.StringIO(text), origin), origin, quantity, node, phase_unit)
+
+    @classmethod
+    def _from_table(cls, table, origin: str, quantity: str, node, phase_unit: str) -> "Curve":
         f, value, weight = _columns(table, origin, phase_unit)
-        name = Path(origin).stem if origin != "<text>" else ""
+        name = Path(origin).stem if origin not in ("<text>", "upload") else ""
         return cls(quantity, f, value, weight, None if node is None else str(node), name)
 
 
@@ -140,13 +157,17 @@ def _read_table(source) -> tuple[pd.DataFrame, str]:
         if not Path(origin).is_file():
             raise ModelInputError(f"curve file {origin} does not exist", field="curve")
         handle = origin
+    return _parse(handle, origin), origin
+
+
+def _parse(handle, origin: str) -> pd.DataFrame:
     try:
         table = pd.read_csv(handle, skipinitialspace=True, comment="#")
     except (pd.errors.ParserError, pd.errors.EmptyDataError, UnicodeDecodeError) as exc:
         raise ModelInputError(f"curve {origin}: not a readable CSV table ({exc})",
                               field="curve") from None
     table.columns = [str(c).strip() for c in table.columns]
-    return table, origin
+    return table
 
 
 def _numeric(table: pd.DataFrame, origin: str, column: str) -> np.ndarray:

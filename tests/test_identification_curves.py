@@ -85,3 +85,14 @@ def test_a_missing_file_and_a_wrong_quantity_or_node():
         Curve("acceleration", np.array(F), np.ones(5))
     with pytest.raises(ModelInputError, match="only for quantity 'tr'"):
         Curve("nams", np.array(F), np.ones(5), node="1")
+
+
+def test_from_csv_text_never_reads_a_path(tmp_path):
+    from identification import Curve
+    from models.errors import ModelInputError
+    f = tmp_path / "c.csv"
+    f.write_text("frequency_hz,modulus,phase_deg\n1,1,0\n2,1,0\n3,1,0\n4,1,0\n5,1,0\n")
+    with pytest.raises(ModelInputError, match="upload"):
+        Curve.from_csv_text(str(f))
+    c = Curve.from_csv_text(f.read_text())
+    assert len(c.frequency_hz) == 5

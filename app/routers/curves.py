@@ -1,8 +1,6 @@
 """Measured curves, owned by their uploader."""
 from __future__ import annotations
 
-import tempfile
-from pathlib import Path
 from typing import Annotated
 
 import numpy as np
@@ -29,15 +27,8 @@ UPLOAD_BODY = {"requestBody": {"required": True, "content": {
 
 
 def _curve_from_csv(text: str, quantity: str, node: str | None, phase_unit: str) -> Curve:
-    # The core reads files; give it one of ours (never a user-supplied path) and keep our
-    # temporary path out of its messages.
-    with tempfile.TemporaryDirectory(prefix="humanvib-upload-") as tmp:
-        path = Path(tmp) / "upload.csv"
-        path.write_text(text)
-        try:
-            return Curve.from_csv(path, quantity=quantity, node=node, phase_unit=phase_unit)
-        except ModelInputError as exc:
-            raise ModelInputError(str(exc).replace(str(path), "upload"), field=exc.field) from None
+    # Text only: an upload is never taken for a path.
+    return Curve.from_csv_text(text, quantity=quantity, node=node, phase_unit=phase_unit)
 
 
 def _curve_from_json(body: CurveIn) -> Curve:

@@ -21,7 +21,7 @@ def test_energy_conserved_without_dampers(rider):
     model = build(MotorcycleParameters().undamped(), rider=rider, longitudinal=False,
                   subject=reference.subject("us50m"), rider_params=reference.parameter_set("thesis-5.4"))
     if model.rider is not None:
-        model.rider = replace(model.rider, damping=np.zeros_like(model.rider.damping))
+        model = replace(model, rider=replace(model.rider, damping=np.zeros_like(model.rider.damping)))
     q0 = model.q_static
     _, J = model.constraints(q0)
     N = scipy.linalg.null_space(J)

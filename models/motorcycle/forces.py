@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 
@@ -65,25 +66,39 @@ def fork_coordinate(q, caster_rad: float) -> tuple[float, np.ndarray]:
     return -ex * pz + ez * px, g
 
 
-@dataclass
+class ForceRegime(NamedTuple):
+    """What one force evaluation found besides Q: the tyre loads (N) and the regime key
+    for the integrator's iteration matrix (rear damper compressing, front damper
+    compressing, rear and front tyre bucket, see ``MotorcycleForces._bucket``).
+    A NamedTuple: one is built per evaluation, several per time step."""
+
+    tyre_loads_n: tuple[float, float]
+    mode: tuple[bool, bool, int, int]
+
+
+@dataclass(frozen=True)
 class MotorcycleForces:
-    """Nonlinear forces of the motorcycle; mutable only for the last tyre loads."""
+    """Nonlinear forces of the motorcycle (frozen; derived constants set once below)."""
 
     p: MotorcycleParameters
     preload: Preload
     psi_ref: float
     fork_ref_m: float
     longitudinal: bool = True
-    last_tyre_loads_n: tuple[float, float] = (0.0, 0.0)
-    last_mode: tuple = ()
 
     def __post_init__(self) -> None:
         p = self.p
-        self.k_rear_n_m_per_rad = p.stiffness_rear_susp_n_per_m * p.swing_arm_length_m**2
-        self.l2 = p.swing_arm_length_m**2
-        self.cos_caster, self.sin_caster = math.cos(p.caster_rad), math.sin(p.caster_rad)
-        self.r0_rear = p.radius_rear_m + self.preload.rear_tyre_n / p.stiffness_rear_tyre_n_per_m
-        self.r0_front = p.radius_front_m + self.preload.front_tyre_n / p.stiffness_front_tyre_n_per_m
+        # derived constants, not fields: plain attributes for the hot loop's lookups
+        derived = {
+            "k_rear_n_m_per_rad": p.stiffness_rear_susp_n_per_m * p.swing_arm_length_m**2,
+            "l2": p.swing_arm_length_m**2,
+            "cos_caster": math.cos(p.caster_rad),
+            "sin_caster": math.sin(p.caster_rad),
+            "r0_rear": p.radius_rear_m + self.preload.rear_tyre_n / p.stiffness_rear_tyre_n_per_m,
+            "r0_front": p.radius_front_m + self.preload.front_tyre_n / p.stiffness_front_tyre_n_per_m,
+        }
+        for name, value in derived.items():
+            object.__setattr__(self, name, value)
 
     def _tyre(self, z, zdot, road, road_rate, r0, k, c) -> float:
         delta = r0 - (z - road)
@@ -91,8 +106,13 @@ class MotorcycleForces:
             return 0.0
         return max(0.0, k * delta - c * (zdot - road_rate))
 
-    def generalized(self, q, v, road: tuple[float, float, float, float]) -> np.ndarray:
-        """Q (10,) without gravity; road = (z_rear, ż_rear, z_front, ż_front).
+    def generalized_q(self, q, v, road: tuple[float, float, float, float]) -> np.ndarray:
+        """Q (10,) only, for callers that do not need the regime (statics, tangents)."""
+        return self.generalized(q, v, road)[0]
+
+    def generalized(self, q, v, road: tuple[float, float, float, float]
+                    ) -> tuple[np.ndarray, ForceRegime]:
+        """(Q (10,) without gravity, ForceRegime); road = (z_rear, ż_rear, z_front, ż_front).
 
         Scalar arithmetic on lists: this runs several times per time step.
         """
@@ -103,7 +123,6 @@ class MotorcycleForces:
                         p.stiffness_rear_tyre_n_per_m, p.damping_rear_tyre_n_s_per_m)
         nf = self._tyre(q[Z34], v[Z34], road[2], road[3], self.r0_front,
                         p.stiffness_front_tyre_n_per_m, p.damping_front_tyre_n_s_per_m)
-        self.last_tyre_loads_n = (nr, nf)
         Q[Z31] += nr
         Q[Z34] += nf
         if self.longitudinal:
@@ -139,9 +158,9 @@ class MotorcycleForces:
               + cf * rate)
         Q[X34] += fs * pz; Q[X32] -= fs * pz; Q[Z34] -= fs * px; Q[Z32] += fs * px
         Q[S33] -= fs * g_s; Q[C33] -= fs * g_c
-        self.last_mode = (rear_compressing, rate > 0, self._bucket(nr, self.preload.rear_tyre_n),
-                          self._bucket(nf, self.preload.front_tyre_n))
-        return np.array(Q)
+        mode = (rear_compressing, rate > 0, self._bucket(nr, self.preload.rear_tyre_n),
+                self._bucket(nf, self.preload.front_tyre_n))
+        return np.array(Q), ForceRegime((nr, nf), mode)
 
     @staticmethod
     def _bucket(load_n: float, static_n: float) -> int:

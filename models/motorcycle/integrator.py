@@ -11,7 +11,7 @@ Newmark-β scheme of the thesis; ρ∞ < 1 damps numerically only the modes far
 above 1/(2 h) (the rider's ~100-700 Hz local modes), second-order accurate.
 
 Newton uses a frozen iteration matrix S = M β' + C_t γ' + K_t (tangents by finite
-differences), one per force regime reported by ``mode()`` (damper compressing or
+differences), one per force regime that ``force`` returns with F (damper compressing or
 extending, tyre airborne or its load in halves of the static load), cached
 and refreshed if an iteration stalls, with the
 constraint rows solved by the Schur complement Φ_Q S⁻¹ Φ_Qᵀ (3 × 3): because
@@ -47,7 +47,7 @@ class GeneralizedAlpha:
         return am, af, g, 0.25 * (g + 0.5) ** 2
 
 
-@dataclass
+@dataclass(frozen=True)
 class Trajectory:
     """States at t_k = k h: q, v, a (n_steps + 1, n), λ (n_steps + 1, 3)."""
 
@@ -95,11 +95,12 @@ def tangents(force: Callable, q, v, k: int, eps: float = 1e-7,
 
 def integrate(mass: np.ndarray, force: Callable, constraints: Callable, velocity_product: Callable,
               q0, v0, step_s: float, n_steps: int, scheme: GeneralizedAlpha = GeneralizedAlpha(),
-              tyre_loads: Callable | None = None, mode: Callable = lambda: None,
               tangent: Callable | None = None, constrained_columns: int | None = None,
               progress: Callable | None = None, should_cancel: Callable | None = None,
               progress_every: int = 500) -> Trajectory:
-    """Integrate from (q0, v0); ``force(q, v, k)`` is F at step k (time k h),
+    """Integrate from (q0, v0); ``force(q, v, k) -> (F, regime)`` is F at step k (time
+    k h) with the regime it found: ``regime.mode`` (hashable) keys the iteration matrix,
+    ``regime.tyre_loads_n`` (rear, front) is recorded (forces.ForceRegime);
     ``constraints(q) -> (Φ, Φ_q)``, ``velocity_product(q, v) -> (Φ_q q̇)_q q̇``."""
     start = time.perf_counter()
     h = step_s
@@ -112,22 +113,22 @@ def integrate(mass: np.ndarray, force: Callable, constraints: Callable, velocity
     L = np.empty((n_steps + 1, 3)); R = np.empty(n_steps + 1); T = np.zeros((n_steps + 1, 2))
     q, v = np.array(q0, float), np.array(v0, float)
     phi, J = constraints(q)
-    f = force(q, v, 0)
+    f, regime = force(q, v, 0)
     kkt = np.block([[mass, J.T], [J, np.zeros((3, 3))]])
     sol = np.linalg.solve(kkt, np.concatenate([f, -velocity_product(q, v)]))
     acc, lam = sol[:n], sol[n:]
     aux = acc.copy()
     Q[0], V[0], A[0], L[0], R[0] = q, v, acc, lam, np.abs(phi).max()
-    if tyre_loads is not None:
-        T[0] = tyre_loads()
+    T[0] = regime.tyre_loads_n
+    force_only = lambda q, v, k: force(q, v, k)[0]
 
     def iteration_inverse(q, v, k):
-        Kt, Ct = tangents(force, q, v, k) if tangent is None else tangent(q, v, k)
+        Kt, Ct = tangents(force_only, q, v, k) if tangent is None else tangent(q, v, k)
         return np.linalg.inv(mass * bp + Ct * gp + Kt)
 
-    cache = {mode(): iteration_inverse(q, v, 0)}
-    active = mode()
-    S_inv = cache[active]
+    active = regime.mode             # regime of the last force evaluation, kept locally
+    S_inv = iteration_inverse(q, v, 0)
+    cache = {active: S_inv}
     iters = refreshes = 0
     theta = 1.0                      # observed Newton contraction, for the stopping test
     cancelled = False
@@ -143,8 +144,9 @@ def integrate(mass: np.ndarray, force: Callable, constraints: Callable, velocity
             prev = np.inf
             for it in range(scheme.max_iter):
                 phi, J = constraints(state[0])
-                r = mass @ state[2] + J.T @ lamn - force(state[0], state[1], k)
-                key = mode()
+                f, regime = force(state[0], state[1], k)
+                r = mass @ state[2] + J.T @ lamn - f
+                key = regime.mode
                 if key != active:            # damper direction / tyre regime changed
                     if key not in cache:
                         cache[key] = iteration_inverse(state[0], state[1], k)
@@ -178,8 +180,7 @@ def integrate(mass: np.ndarray, force: Callable, constraints: Callable, velocity
         q, v, acc, aux, lam = qn, vn, accn, aux_new, lamn
         phi, _ = constraints(q)
         Q[k], V[k], A[k], L[k], R[k] = q, v, acc, lam, np.abs(phi).max()
-        if tyre_loads is not None:
-            T[k] = tyre_loads()          # from the last Newton evaluation (|ΔQ| < tol away)
+        T[k] = regime.tyre_loads_n       # from the last Newton evaluation (|ΔQ| < tol away)
         if k % progress_every == 0:
             if progress is not None:
                 progress(k / n_steps, k * h)

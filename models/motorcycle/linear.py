@@ -62,7 +62,7 @@ def constraint_hessian_product(model: RideModel, q, lam, eps: float = 1e-6) -> n
 
 def static_multipliers(model: RideModel, q, v) -> np.ndarray:
     """λ at rest from Φ_Qᵀ λ = F (least squares; exact at the equilibrium)."""
-    f = model.generalized_force(q, v, (0.0, 0.0, 0.0, 0.0))
+    f = model.generalized_force_q(q, v, (0.0, 0.0, 0.0, 0.0))
     _, J = model.constraints(q)
     return np.linalg.lstsq(J.T, f, rcond=None)[0]
 

@@ -62,8 +62,6 @@ def simulate(model: RideModel, road, speed_m_s: float, duration_s: float, *,
     traj = integrate(model.mass, force, model.constraints,
                      lambda q, v: np.concatenate([velocity_product(q, v, p.caster_rad)]),
                      q0, v0, step_s, n_steps, scheme,
-                     tyre_loads=lambda: model.forces.last_tyre_loads_n,
-                     mode=lambda: model.forces.last_mode,
                      tangent=lambda q, v, k: model.tangent(q, v, rows[k]),
                      constrained_columns=N_COORDS,
                      progress=progress, should_cancel=should_cancel)

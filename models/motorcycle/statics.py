@@ -23,7 +23,7 @@ def static_preload(model) -> tuple[Preload, np.ndarray]:
     """(Preload, Q_static) for a model built with zero preloads."""
     n, q = model.n, model.q_ref
     p = model.params
-    q0 = model.forces.generalized(q, np.zeros(n), (0.0, 0.0, 0.0, 0.0))
+    q0 = model.forces.generalized_q(q, np.zeros(n), (0.0, 0.0, 0.0, 0.0))
     rhs = model.gravity_n.copy()
     rhs[:N_COORDS] += q0
     cols = np.zeros((n, 4))

@@ -8,7 +8,7 @@ derived form of Eqs. 6.9, 6.32, 6.33):
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -19,7 +19,7 @@ from .constraints import constraints
 from .coordinates import (C33, N_COORDS, S33, TH31, TH34, X31, X32, X34, Z31, Z32, Z34,
                           frame_point_rows, mass_matrix)
 from .coupling import DEFAULT_SEAT_M, FrameProperties, RiderCoupling, coupling
-from .forces import MotorcycleForces, Preload, fork_coordinate, swing_angle
+from .forces import ForceRegime, MotorcycleForces, Preload, fork_coordinate, swing_angle
 from .geometry import ReferenceGeometry, reference_geometry
 from .params import MotorcycleParameters
 from .statics import static_preload
@@ -27,7 +27,7 @@ from .statics import static_preload
 RIDERS = ("rigid", "flexible")
 
 
-@dataclass
+@dataclass(frozen=True)
 class RideModel:
     params: MotorcycleParameters
     geometry: ReferenceGeometry
@@ -40,28 +40,37 @@ class RideModel:
     rider: RiderCoupling | None
     seat_m: np.ndarray
     q_static: np.ndarray | None = None
+    # Q_g + K_r Q_ref (flexible rider), derived from the fields above in __post_init__
+    _rider_constant: np.ndarray | None = field(init=False, default=None, repr=False, compare=False)
 
     @property
     def n(self) -> int:
         return self.mass.shape[0]
 
-    def generalized_force(self, q, v, road) -> np.ndarray:
+    def generalized_force(self, q, v, road) -> tuple[np.ndarray, ForceRegime]:
+        """(F (n,), ForceRegime of the motorcycle forces) at (Q, Q̇) on ``road``."""
         if self.rider is None:
             Q = self.gravity_n.copy()
         else:                        # Q_g - K_r (Q - Q_ref) - C_r Q̇, constant part folded
             Q = self._rider_constant - self.rider.stiffness @ q - self.rider.damping @ v
-        Q[:N_COORDS] += self.forces.generalized(q, v, road)
-        return Q
+        Qm, regime = self.forces.generalized(q, v, road)
+        Q[:N_COORDS] += Qm
+        return Q, regime
+
+    def generalized_force_q(self, q, v, road) -> np.ndarray:
+        """F (n,) only, for callers that do not need the regime (linearisation)."""
+        return self.generalized_force(q, v, road)[0]
 
     def __post_init__(self) -> None:
         if self.rider is not None:
-            self._rider_constant = self.gravity_n + self.rider.stiffness @ self.q_ref
+            object.__setattr__(self, "_rider_constant",
+                               self.gravity_n + self.rider.stiffness @ self.q_ref)
 
     def tangent(self, q, v, road) -> tuple[np.ndarray, np.ndarray]:
         """K_t = -∂F/∂Q, C_t = -∂F/∂Q̇: finite differences on the 10 natural
         coordinates (the only nonlinear forces), the rider's constant matrices."""
         from .integrator import tangents
-        f10 = lambda qq, vv, _k: self.forces.generalized(qq, vv, road)
+        f10 = lambda qq, vv, _k: self.forces.generalized_q(qq, vv, road)
         K10, C10 = tangents(f10, q[:N_COORDS], v[:N_COORDS], 0)
         K = np.zeros((self.n, self.n)); C = np.zeros((self.n, self.n))
         K[:N_COORDS, :N_COORDS], C[:N_COORDS, :N_COORDS] = K10, C10
@@ -167,6 +176,5 @@ def build(params: MotorcycleParameters | None = None, rider: str = "rigid", *, s
     zero = MotorcycleForces(p, Preload(0.0, 0.0, 0.0, 0.0), psi_ref, fork_ref, longitudinal)
     model = RideModel(p, geom, rider, frame, M, g, zero, q_ref, rc, np.asarray(seat_m, float))
     preload, q_static = static_preload(model)
-    model.forces = MotorcycleForces(p, preload, psi_ref, fork_ref, longitudinal)
-    model.q_static = q_static
-    return model
+    return replace(model, forces=MotorcycleForces(p, preload, psi_ref, fork_ref, longitudinal),
+                   q_static=q_static)

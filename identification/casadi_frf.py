@@ -233,7 +233,7 @@ def _nodal(model: VibratoryModel, co: _Coefficients, w: ca.DM) -> list[Complex]:
 
 def _output(model: VibratoryModel, co: _Coefficients, x: list[Complex], w: ca.DM,
             output: str, node) -> ca.SX:
-    """As ``VibratoryModel._output``: [Re; Im] of nams, am, dpmi or tr."""
+    """As ``VibratoryModel.responses`` (``_weights``): [Re; Im] of nams, am, dpmi or tr."""
     if output not in OUTPUTS:
         raise ModelInputError(f"output must be one of {', '.join(OUTPUTS)}, got {output!r}",
                               field="output")

@@ -22,7 +22,7 @@ from .params import MODELS, ParameterSet
 from .segments import Body
 from .subject import Subject
 from .system import Topology, TreeSystem
-from .tree_solver import nodal_response
+from .tree_solver import nodal_response, weighted_sum
 
 OUTPUTS = ("nams", "am", "dpmi", "tr")
 TWO_PI = 2.0 * np.pi
@@ -125,9 +125,24 @@ class VibratoryModel:
         for output, node in outputs:                      # validate before solving
             self._check_output(output, node)
         system = self.system(batch)
-        x = self._solve(system, batch, f, method)
-        result = [self._output(system, x, f, output, node) for output, node in outputs]
+        weights = np.stack([self._weights(system, output, node) for output, node in outputs])
+        if method == "fast" and batch.rayleigh is None:
+            y = nodal_response(system, TWO_PI * f, weights)      # no full nodal array
+        else:
+            y = weighted_sum(weights, self._solve(system, batch, f, method))
+        result = [1j * TWO_PI * f[None, :] * yi if output == "dpmi" else yi   # F/ẏ = jω·AM
+                  for yi, (output, _node) in zip(y, outputs)]
         return [r[0] for r in result] if single else result
+
+    def _weights(self, system: TreeSystem, output: str, node) -> np.ndarray:
+        """The output as a linear functional of the nodal response, (batch, n_nodes):
+        a unit vector for ``tr``, the mass-matrix row sums for the interface force."""
+        if output == "tr":
+            e = np.zeros((system.batch_size, self.topology.n_nodes))
+            e[:, self.topology.node_index(DEFAULT_NODE[self.name] if node is None else node)] = 1.0
+            return e
+        w = system.inertia_weights_kg()
+        return w / system.total_mass_kg[:, None] if output == "nams" else w
 
     def _check_output(self, output: str, node) -> None:
         if output not in OUTPUTS:
@@ -135,19 +150,6 @@ class VibratoryModel:
                                   field="output")
         if output == "tr":
             self.topology.node_index(DEFAULT_NODE[self.name] if node is None else node)
-
-    def _output(self, system: TreeSystem, x: np.ndarray, f: np.ndarray, output: str, node):
-        if output == "tr":
-            idx = self.topology.node_index(DEFAULT_NODE[self.name] if node is None else node)
-            return x[idx]
-        w = system.inertia_weights_kg()
-        # Σ_n w_n x_n on the real view: a real contraction is several times faster.
-        am = np.einsum("bn,nbf->bf", w, x.view(np.float64)).view(complex)
-        if output == "am":
-            return am
-        if output == "nams":
-            return am / system.total_mass_kg[:, None]
-        return 1j * TWO_PI * f[None, :] * am          # F / ẏ = jω · AM
 
     def modes(self, params) -> Modes:
         batch = self._batch(params)

@@ -26,10 +26,16 @@ from .system import TreeSystem
 CHUNK_POINTS = 4096
 
 
-def nodal_response(system: TreeSystem, omega_rad_s: np.ndarray) -> np.ndarray:
-    """Complex nodal displacement per unit base displacement.
+def nodal_response(system: TreeSystem, omega_rad_s: np.ndarray,
+                   weights: np.ndarray | None = None) -> np.ndarray:
+    """Complex nodal displacement per unit base displacement, (n_nodes, batch, n_freq);
+    prescribed nodes are 1.
 
-    Returns an array of shape (n_nodes, batch, n_freq); prescribed nodes are 1.
+    With ``weights`` (n_out, batch, n_nodes) it returns the linear functionals
+    Σ_n weights[o, b, n] x[n, b, f] instead, (n_out, batch, n_freq), chunk by chunk
+    without forming the full nodal array (an interface force or a transmissibility
+    needs no more; writing a fresh (n_nodes, batch, F) array costs about a quarter
+    of the solve).
     """
     w = np.asarray(omega_rad_s, float)
     topo = system.topology
@@ -39,14 +45,27 @@ def nodal_response(system: TreeSystem, omega_rad_s: np.ndarray) -> np.ndarray:
     node_coef = np.stack([k.T, c.T, -m.T], axis=-1).reshape(n * nb, 3)
     edge_coef = np.stack([system.stiffness_n_per_m.T, system.damping_n_s_per_m.T,
                           system.mass_ab_kg.T], axis=-1).reshape(ne * nb, 3)
-    x = np.empty((n, nb, w.size), complex)
-    x[list(topo.prescribed)] = 1.0
     step = max(1, min(w.size, CHUNK_POINTS // nb))
     work = _Workspace(n, ne, nb, step)
+    xw = np.empty((n, nb, step), complex)
+    xw[list(topo.prescribed)] = 1.0
+    out = np.empty((n if weights is None else weights.shape[0], nb, w.size), complex)
     for start in range(0, w.size, step):
-        sl = slice(start, start + step)
-        _solve_chunk(topo.elimination, node_coef, edge_coef, w[sl], x[:, :, sl], work)
-    return x
+        sl = slice(start, min(start + step, w.size))
+        xc = xw
+        if sl.stop - start != step:                 # the last, shorter chunk
+            xc = np.empty((n, nb, sl.stop - start), complex)
+            xc[list(topo.prescribed)] = 1.0
+        _solve_chunk(topo.elimination, node_coef, edge_coef, w[sl], xc, work)
+        out[:, :, sl] = xc if weights is None else weighted_sum(weights, xc)
+    return out
+
+
+def weighted_sum(weights: np.ndarray, x: np.ndarray) -> np.ndarray:
+    """Σ_n weights[o, b, n] x[n, b, f] -> (n_out, batch, F), contracted on the real
+    view of x (a real contraction is several times faster than a mixed one)."""
+    x = np.ascontiguousarray(x)
+    return np.einsum("obn,nbf->obf", weights, x.view(np.float64)).view(complex)
 
 
 class _Workspace:
@@ -95,10 +114,14 @@ def _solve_chunk(elim, node_coef, edge_coef, w, x, work: _Workspace) -> None:
             rhs[f] = g[e]
             loaded[f] = True
     for node, parent, e in elim.order:
-        np.divide(1.0, diag[node], out=inv[node])
         if parent < 0:
+            np.divide(1.0, diag[node], out=inv[node])
             continue
-        np.multiply(g[e], inv[node], out=fac[node])
+        if loaded[node]:                      # 1/d is needed again in the back substitution
+            np.divide(1.0, diag[node], out=inv[node])
+            np.multiply(g[e], inv[node], out=fac[node])
+        else:
+            np.divide(g[e], diag[node], out=fac[node])
         np.multiply(fac[node], g[e], out=tmp)
         np.subtract(diag[parent], tmp, out=diag[parent])
         if loaded[node]:

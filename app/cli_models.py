@@ -16,10 +16,9 @@ from models.params import MODELS
 from models.peak_damping import fit_sdof_peak, iterative_peak_damping, rayleigh_from_modes
 from models.segments import Body
 
-from .frf_format import frf_columns, frf_csv, frf_plot_png
+from .frf_format import YLABEL, frf_columns, frf_csv, frf_plot_png, grid_hz, grid_size
 
 MAX_FREQUENCIES = 100_000
-YLABEL = {"nams": "NAMS", "am": "apparent mass (kg)", "dpmi": "DPMI (N s/m)", "tr": "TR"}
 
 
 def _print_json(data) -> None:
@@ -43,11 +42,11 @@ def frequency_grid(fmin: float, fmax: float, df: float) -> np.ndarray:
         raise ModelInputError(f"--fmax must be above --fmin ({fmin}), got {fmax}", field="fmax")
     if not df > 0:
         raise ModelInputError(f"--df must be > 0 Hz, got {df}", field="df")
-    n = int(np.floor((fmax - fmin) / df + 1e-9)) + 1
+    n = grid_size(fmin, fmax, df)
     if n > MAX_FREQUENCIES:
         raise ModelInputError(f"the grid has {n} frequencies; at most {MAX_FREQUENCIES} allowed",
                               field="df")
-    return fmin + df * np.arange(n)
+    return grid_hz(fmin, fmax, df)
 
 
 # ------------------------------------------------------------------ segments
@@ -79,8 +78,7 @@ def _modes(args) -> int:
     model, params = _model_and_params(args)
     modes = model.modes(params)
     f = modes.natural_frequencies_hz[0]
-    shapes = modes.shapes[0]
-    shapes = shapes / np.abs(shapes).max(axis=0)          # unit largest nodal amplitude
+    shapes = modes.unit_peak_shapes()[0]
     out = {"natural_frequencies_hz": f.tolist(),
            "node_names": list(modes.node_names),
            "mode_shapes": shapes.T.tolist()}

@@ -14,19 +14,7 @@ from models.model import DEFAULT_NODE, VibratoryModel
 from models.params import ParameterSet
 from models.subject import Subject
 
-from .frf_format import COLUMNS, frf_columns, frf_plot_png
-
-YLABEL = {"nams": "NAMS", "am": "apparent mass (kg)", "dpmi": "DPMI (N s/m)", "tr": "TR"}
-
-
-def grid_hz(start_hz: float, stop_hz: float, step_hz: float) -> np.ndarray:
-    """start, start+step, ... up to stop inclusive (within rounding)."""
-    n = int(np.floor((stop_hz - start_hz) / step_hz + 1e-9)) + 1
-    return start_hz + step_hz * np.arange(n)
-
-
-def grid_size(start_hz: float, stop_hz: float, step_hz: float) -> int:
-    return int(np.floor((stop_hz - start_hz) / step_hz + 1e-9)) + 1
+from .frf_format import COLUMNS, YLABEL, frf_columns, frf_plot_png
 
 
 def frf(model_name: str, subject: Subject, params: ParameterSet, frequency_hz,
@@ -78,9 +66,7 @@ def frf_png(result: dict) -> bytes:
 def modes(model_name: str, subject: Subject, params: ParameterSet) -> dict:
     model = VibratoryModel.of(model_name, subject)
     m = model.modes(params)
-    shapes = m.shapes[0]
-    peak = np.abs(shapes).max(axis=0)
-    shapes = shapes / np.where(peak > 0, peak, 1.0)          # unit largest nodal amplitude
+    shapes = m.unit_peak_shapes()[0]
     return {"model": model_name, "natural_frequencies_hz": m.natural_frequencies_hz[0].tolist(),
             "damping_ratios": None if m.damping_ratios is None else m.damping_ratios[0].tolist(),
             "node_names": list(m.node_names), "mode_shapes": shapes.T.tolist()}

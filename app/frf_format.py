@@ -10,6 +10,16 @@ import io
 import numpy as np
 
 COLUMNS = ("frequency_hz", "real", "imag", "modulus", "phase_deg")
+YLABEL = {"nams": "NAMS", "am": "apparent mass (kg)", "dpmi": "DPMI (N s/m)", "tr": "TR"}
+
+
+def grid_size(start_hz: float, stop_hz: float, step_hz: float) -> int:
+    """Number of points of start, start+step, ... up to stop inclusive (within rounding)."""
+    return int(np.floor((stop_hz - start_hz) / step_hz + 1e-9)) + 1
+
+
+def grid_hz(start_hz: float, stop_hz: float, step_hz: float) -> np.ndarray:
+    return start_hz + step_hz * np.arange(grid_size(start_hz, stop_hz, step_hz))
 
 
 def frf_columns(frequency_hz: np.ndarray, values: np.ndarray) -> dict[str, list[float]]:

@@ -33,7 +33,6 @@ written twice here.
 """
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import casadi as ca

@@ -11,7 +11,7 @@ from typing import Sequence
 import numpy as np
 
 from .errors import ModelInputError
-from .params import N_LUMPED_MODES, ParameterSet, RayleighDamping, SegmentDamping
+from .params import N_LUMPED_MODES, ParameterSet, SegmentDamping
 
 
 @dataclass(frozen=True)
@@ -65,9 +65,3 @@ class ParameterBatch:
         if self.rayleigh is not None and self.mode_factors is None:
             object.__setattr__(self, "mode_factors", np.ones((self.size, N_LUMPED_MODES)))
 
-
-def is_modal(batch: ParameterBatch) -> bool:
-    return batch.rayleigh is not None
-
-
-__all__ = ["ParameterBatch", "RayleighDamping", "is_modal"]

@@ -14,10 +14,11 @@ from .system import TreeSystem
 TWO_PI = 2.0 * np.pi
 
 
-def undamped_modes(system: TreeSystem) -> tuple[np.ndarray, np.ndarray]:
+def undamped_modes(system: TreeSystem, dense=None) -> tuple[np.ndarray, np.ndarray]:
     """Natural frequencies (batch, n_free) in Hz, ascending, and mass-normalised
-    mode shapes (batch, n_nodes, n_free) with zeros at the prescribed nodes."""
-    K, _, M = system.dense()
+    mode shapes (batch, n_nodes, n_free) with zeros at the prescribed nodes.
+    ``dense`` is (K, C, M) when the caller has assembled them already."""
+    K, _, M = system.dense() if dense is None else dense
     r = system.topology.free
     Kr, Mr = K[:, r][:, :, r], M[:, r][:, :, r]
     L = np.linalg.cholesky(Mr)
@@ -38,11 +39,11 @@ def rayleigh_ratios(frequency_hz: np.ndarray, rayleigh: np.ndarray,
     return (alpha / (2 * frequency_hz) + beta * frequency_hz / 2) * mode_factors
 
 
-def modal_damping_from_matrix(system: TreeSystem, shapes: np.ndarray,
+def modal_damping_from_matrix(damping_matrix: np.ndarray, shapes: np.ndarray,
                               frequency_hz: np.ndarray) -> np.ndarray:
     """ξ_r = u_rᵀ C u_r / (2 ω_r) for mass-normalised modes (diagonal of the
     modal damping matrix; exact when damping is proportional)."""
-    _, C, _ = system.dense()
+    C = damping_matrix
     cr = np.einsum("bir,bij,bjr->br", shapes, C, shapes)
     return cr / (2 * TWO_PI * frequency_hz)
 
@@ -65,10 +66,10 @@ def modal_damping_matrix(system: TreeSystem, rayleigh: np.ndarray,
                          mode_factors: np.ndarray) -> np.ndarray:
     """Full damping matrix (batch, n, n) equivalent to the modal ratios, for the dense
     oracle: C_rr = M U diag(2 ξ ω) Uᵀ M, coupled so that C 1 = 0 (relative damping)."""
-    f_hz, U = undamped_modes(system)
+    dense = system.dense()
+    f_hz, U = undamped_modes(system, dense)
     xi = rayleigh_ratios(f_hz, rayleigh, mode_factors)
-    _, _, M = system.dense()
-    MU = M @ U
+    MU = dense[2] @ U
     C = np.einsum("bir,br,bjr->bij", MU, 2 * xi * TWO_PI * f_hz, MU)
     r = system.topology.free
     s0 = system.topology.prescribed[0]

@@ -56,6 +56,11 @@ class Modes:
     damping_ratios: np.ndarray | None
     node_names: tuple[str, ...]
 
+    def unit_peak_shapes(self) -> np.ndarray:
+        """Mode shapes scaled to a largest nodal amplitude of 1, (batch, n_nodes, n_modes)."""
+        peak = np.abs(self.shapes).max(axis=1, keepdims=True)
+        return self.shapes / np.where(peak > 0, peak, 1.0)
+
 
 @dataclass(frozen=True)
 class VibratoryModel:
@@ -154,11 +159,12 @@ class VibratoryModel:
     def modes(self, params) -> Modes:
         batch = self._batch(params)
         system = self.system(batch)
-        f_hz, shapes = undamped_modes(system)
+        dense = system.dense()
+        f_hz, shapes = undamped_modes(system, dense)
         xi = None
         if self.name == "lumped-standing":
             if batch.rayleigh is not None:
                 xi = rayleigh_ratios(f_hz, batch.rayleigh, batch.mode_factors)
             else:
-                xi = modal_damping_from_matrix(system, shapes, f_hz)
+                xi = modal_damping_from_matrix(dense[1], shapes, f_hz)
         return Modes(f_hz, shapes, xi, self.topology.node_names)

@@ -41,6 +41,15 @@ class Topology:
         return np.flatnonzero(mask)
 
     @cached_property
+    def incidence(self) -> tuple[np.ndarray, np.ndarray]:
+        """(n_edges, n_nodes) 0/1 matrices selecting each element's node A and node B."""
+        a = np.zeros((len(self.edges), self.n_nodes))
+        b = np.zeros((len(self.edges), self.n_nodes))
+        for e, (i, j) in enumerate(self.edges):
+            a[e, i] = b[e, j] = 1.0
+        return a, b
+
+    @cached_property
     def elimination(self) -> "Elimination":
         return Elimination.of(self)
 
@@ -133,11 +142,7 @@ class TreeSystem:
 
     def node_sums(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Diagonal of K, C and M at every node, each (batch, n_nodes)."""
-        n = self.topology.n_nodes
-        a = np.array([e[0] for e in self.topology.edges])
-        b = np.array([e[1] for e in self.topology.edges])
-        inc_a = np.zeros((len(a), n)); inc_a[np.arange(len(a)), a] = 1
-        inc_b = np.zeros((len(b), n)); inc_b[np.arange(len(b)), b] = 1
+        inc_a, inc_b = self.topology.incidence
         inc = inc_a + inc_b
         k = self.stiffness_n_per_m @ inc
         c = self.damping_n_s_per_m @ inc
@@ -150,13 +155,9 @@ class TreeSystem:
         The interface force is Σ_i w_i ẍ_i: the sum of all inertia forces
         (Eqs. 3.34, 4.39-4.40, 5.44).
         """
-        n = self.topology.n_nodes
-        w = self.node_mass_kg.copy()
-        for e, (a, b) in enumerate(self.topology.edges):
-            w[:, a] += self.mass_aa_kg[:, e] + self.mass_ab_kg[:, e]
-            w[:, b] += self.mass_bb_kg[:, e] + self.mass_ab_kg[:, e]
-        assert w.shape[1] == n
-        return w
+        inc_a, inc_b = self.topology.incidence
+        return (self.node_mass_kg + (self.mass_aa_kg + self.mass_ab_kg) @ inc_a
+                + (self.mass_bb_kg + self.mass_ab_kg) @ inc_b)
 
     def dense(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Full K, C, M, each (batch, n_nodes, n_nodes)."""

@@ -10,6 +10,7 @@ from sqlalchemy.orm import Session
 from models.errors import ModelInputError
 
 from .. import compute, resolve
+from ..frf_format import grid_hz, grid_size
 from ..db import User
 from ..deps import CurrentUser, EngineDep, SessionDep, SettingsDep
 from ..schemas.common import ERRORS, NOT_FOUND
@@ -25,7 +26,7 @@ router = APIRouter(prefix="/v1", tags=["frf"], responses={**ERRORS, **NOT_FOUND}
 def frequencies(body: FrfIn, settings: Settings) -> list[float]:
     if body.grid is not None:
         g = body.grid
-        n = compute.grid_size(g.start_hz, g.stop_hz, g.step_hz)
+        n = grid_size(g.start_hz, g.stop_hz, g.step_hz)
         values = None
     else:
         values = body.frequency_hz
@@ -33,7 +34,7 @@ def frequencies(body: FrfIn, settings: Settings) -> list[float]:
     if n > settings.max_frequencies:
         raise HTTPException(status.HTTP_422_UNPROCESSABLE_CONTENT,
                             f"the request has {n} frequencies; at most {settings.max_frequencies} are allowed")
-    return values if values is not None else compute.grid_hz(g.start_hz, g.stop_hz, g.step_hz).tolist()
+    return values if values is not None else grid_hz(g.start_hz, g.stop_hz, g.step_hz).tolist()
 
 
 def run_frf(body: FrfIn, session: Session, user: User, settings: Settings) -> dict:
